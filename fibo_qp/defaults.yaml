@@ -1,0 +1,44 @@
+# fibo_qp default configuration. A user's --config file is merged over this (and over the robot folder's
+# config.yaml); only the keys it names change. Units in brackets.
+
+robot: lab_arm            # model folder under models/ (the --robot option)
+
+canvas:
+  origin: [0.19, -0.065, 0.0]  # world position [m] of the first glyph's baseline-left corner
+  u: [0.0, 1.0, 0.0]           # writing direction, a unit vector in the plane
+  normal: [0.0, 0.0, 1.0]      # plane normal, pointing from the surface toward the pen
+  letter_height: 0.04          # cap height [m]
+  letter_spacing: 0.25         # gap between glyphs [letter heights]
+  lift: 0.01                   # how far the pen retreats from the plane between strokes [m]
+
+sim:
+  control_rate: 500.0      # control ticks per second [Hz]: generator, IK, tracker, trace row
+  physics_rate: 2000.0     # physics steps per second [Hz]; a whole multiple of control_rate
+
+tracker:
+  kp: 20.0                 # proportional gain [1/s], a scalar or one value per joint
+  ki: 100.0                # integral gain [1/s²], a scalar or one value per joint
+
+ik:
+  backend: qp              # qp | analytic (the --ik option)
+  solver: daqp             # QP solver: daqp | osqp | proxqp | quadprog (those installed)
+  branch: up               # analytic IK elbow branch: up | down
+  position_cost: 1.0       # pen position task cost [cost/m]
+  orientation_cost: 0.0    # pen orientation task cost [cost/rad] (0 for the 3-joint arm)
+  plane_cost: 1.0          # pen-to-canvas distance task cost [cost/m]
+  posture_cost: 0.001      # posture task toward home [cost/rad]
+  damping: 1.0e-6          # Levenberg-Marquardt damping of the QP [cost]
+  velocity_limit_scale: 1.0  # QP joint-velocity limit as a fraction of the robot's limit
+
+trajectory:
+  pen_speed: 0.1           # pen speed limit [m/s]
+  pen_acceleration: 1.0    # pen acceleration limit [m/s²]
+  pen_jerk: 30.0           # pen jerk limit [m/s³]
+  joint_limit_margin: 0.9  # fraction of each joint's velocity and acceleration limit that timing may use
+  samples_per_segment: 32  # samples of a segment's joint-space image used to time it
+
+scheduler:
+  proximity: task          # task | joint: where the proximity detector measures
+  epsilon: 0.0005          # task-space proximity tolerance ‖p_f − FK(q)‖ [m]
+  epsilon_joint: 0.005     # joint-space proximity tolerance ‖IPK(p_f) − q‖ [rad]
+  timeout: 1.0             # extra time after a move's duration before its via point counts as missed [s]
