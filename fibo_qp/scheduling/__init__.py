@@ -1,0 +1,1 @@
+"""The lab's scheduling: glyphs and their layout, the plan of moves, proximity detection and the scheduler."""
