@@ -110,5 +110,10 @@ def test_server_modes(lab_arm: Robot, kin: AnalyticKinematics) -> None:
     point = inverse.map_inverse(TaskState(p=task.p, dp=task.dp))
     np.testing.assert_allclose(point.q, q, atol=1e-9)
     np.testing.assert_allclose(point.dq, dq, atol=1e-9)
+    qp = KinematicsServer(lab_arm, "inverse", backend="qp")
+    qp.inverse.reset(q)  # type: ignore[union-attr]
+    point = qp.map_inverse(TaskState(p=task.p, dp=np.zeros(3)))
+    np.testing.assert_allclose(point.q, q, atol=1e-12)  # already there: q_r is the configuration itself
+    np.testing.assert_allclose(point.dq, 0.0, atol=1e-6)  # and no motion is needed [rad/s]
     with pytest.raises(ValueError, match="mode must be one of"):
         KinematicsServer(lab_arm, "sideways")

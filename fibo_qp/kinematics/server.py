@@ -62,7 +62,7 @@ class KinematicsServer:
     Args:
         robot: The arm.
         mode: ``"forward"`` (JointState → TaskState) or ``"inverse"`` (TaskState → JointTrajectoryPoint).
-        backend: For ``"inverse"``: an :class:`InverseBackend`, or ``"analytic"``.
+        backend: For ``"inverse"``: ``"analytic"``, ``"qp"`` (default settings) or an :class:`InverseBackend`.
         dt: Control period [s] used by the inverse mode's look-ahead.
     """
 
@@ -78,14 +78,18 @@ class KinematicsServer:
         self.mode = mode
         self.dt = dt
         self.forward = ForwardKinematics(robot) if mode == "forward" else None
+        self.inverse: InverseBackend | None = None
         if mode == "inverse":
-            self.inverse: InverseBackend | None = (
-                AnalyticBackend(robot) if backend == "analytic" else backend  # type: ignore[assignment]
-            )
-            if isinstance(self.inverse, str):
-                raise ValueError(f"unknown inverse backend {backend!r}")
-        else:
-            self.inverse = None
+            if backend == "analytic":
+                self.inverse = AnalyticBackend(robot)
+            elif backend == "qp":
+                from fibo_qp.ik import QPInverseKinematics
+
+                self.inverse = QPInverseKinematics(robot)
+            elif isinstance(backend, str):
+                raise ValueError(f"unknown inverse backend {backend!r}: use 'analytic' or 'qp'")
+            else:
+                self.inverse = backend
 
     def map_forward(self, joint_state: JointState) -> TaskState:
         """Forward mode: the pen's task state at the given joint state."""

@@ -1,0 +1,170 @@
+"""Time one inverse kinematics step: our QP step per solver, stock ``mink.solve_ik``, and the analytic IPK + IVK.
+
+All of them follow the same pen reference (a 3 cm circle on the canvas at 0.1 m/s, 500 Hz), with the same tasks
+(pen, posture, plane) and the same limits (joint range and velocity) for the two QP paths. The methods are timed in
+interleaved rounds, so that a busy machine slows them alike; the first ``warmup`` steps of each are dropped.
+
+Usage::
+
+    python benchmarks/bench_ik_step.py [--steps 20000] [--solvers daqp osqp proxqp quadprog] [--profile]
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import io
+import math
+import pstats
+import time
+import warnings
+from collections.abc import Callable
+
+import mink
+import numpy as np
+from qpsolvers.warnings import SparseConversionWarning
+
+from fibo_qp.ik import IKSettings, QPInverseKinematics
+from fibo_qp.ik_qp import installed_solvers
+from fibo_qp.kinematics.server import AnalyticBackend
+from fibo_qp.messages import TaskState
+from fibo_qp.robot import Robot
+
+DT = 0.002  # control period [s]
+CENTER = np.array([0.21, 0.0, 0.0])  # circle centre on the canvas [m]
+RADIUS = 0.03  # [m]
+SPEED = 0.1  # pen speed [m/s]
+ROUND = 500  # steps per method per round
+
+
+def circle(n: int) -> list[TaskState]:
+    """The pen reference at n + 1 ticks."""
+    omega = SPEED / RADIUS  # [rad/s]
+    refs = []
+    for k in range(n + 1):
+        a = omega * k * DT
+        p = CENTER + RADIUS * np.array([math.cos(a), math.sin(a), 0.0])
+        dp = SPEED * np.array([-math.sin(a), math.cos(a), 0.0])
+        refs.append(TaskState(p, dp))
+    return refs
+
+
+def make_qp(robot: Robot, solver: str) -> QPInverseKinematics:
+    ik = QPInverseKinematics(robot, IKSettings(solver=solver))
+    ik.set_plane(CENTER, [0.0, 0.0, 1.0])
+    return ik
+
+
+def qp_stepper(robot: Robot, solver: str, q0: np.ndarray) -> Callable[[TaskState, TaskState], object]:
+    ik = make_qp(robot, solver)
+    ik.reset(q0)
+    return lambda ref, ref_next: ik.step(ref, ref_next, DT)
+
+
+def mink_stepper(robot: Robot, solver: str, q0: np.ndarray) -> Callable[[TaskState, TaskState], object]:
+    """Stock mink: the same tasks, targets and limits, solved by ``mink.solve_ik``, integrated by mink."""
+    ik = make_qp(robot, solver)
+    ik.reset(q0)
+    cfg, tasks, limits, damping = ik.configuration, ik.tasks, ik.limits, ik.settings.damping
+
+    def step(ref: TaskState, ref_next: TaskState) -> np.ndarray:
+        ik.set_target(ref_next.p)
+        v = mink.solve_ik(cfg, tasks, DT, solver, damping=damping, limits=limits)
+        cfg.integrate_inplace(v, DT)
+        return v
+
+    return step
+
+
+def analytic_stepper(robot: Robot) -> Callable[[TaskState, TaskState], object]:
+    backend = AnalyticBackend(robot)
+    return lambda ref, ref_next: backend.step(ref, ref_next, DT)
+
+
+def run(n_steps: int = 20000, solvers: list[str] | None = None, warmup: int = 1000) -> dict[str, dict[str, float]]:
+    """Time each method over ``n_steps`` steps (after ``warmup`` more).
+
+    Returns:
+        ``{method: {"median_us", "p95_us", "steps"}}`` with per-step median and 95th percentile [µs], and for our
+        steps ``"vs_mink"``: how many times faster than ``mink.solve_ik`` with the same solver (medians).
+    """
+    robot = Robot.load("lab_arm")
+    solvers = installed_solvers() if solvers is None else solvers
+    total = n_steps + warmup
+    refs = circle(total)
+    q0 = AnalyticBackend(robot).kin.ipk(refs[0].p)
+    methods: dict[str, Callable[[TaskState, TaskState], object]] = {}
+    for s in solvers:
+        methods[f"qp step ({s})"] = qp_stepper(robot, s, q0)
+    for s in solvers:
+        methods[f"mink.solve_ik ({s})"] = mink_stepper(robot, s, q0)
+    methods["analytic IPK + IVK"] = analytic_stepper(robot)
+
+    times = {name: np.zeros(total) for name in methods}
+    clock = time.perf_counter_ns
+    warnings.simplefilter("ignore", SparseConversionWarning)  # stock mink + osqp warns on every call
+    for start in range(0, total, ROUND):
+        stop = min(start + ROUND, total)
+        for name, step in methods.items():
+            out = times[name]
+            for k in range(start, stop):
+                ref, ref_next = refs[k], refs[k + 1]
+                t0 = clock()
+                step(ref, ref_next)
+                out[k] = clock() - t0
+
+    results: dict[str, dict[str, float]] = {}
+    for name, ns in times.items():
+        us = ns[warmup:] / 1e3
+        results[name] = {"median_us": float(np.median(us)), "p95_us": float(np.percentile(us, 95)), "steps": n_steps}
+    for s in solvers:
+        ours, stock = results[f"qp step ({s})"], results[f"mink.solve_ik ({s})"]
+        ours["vs_mink"] = stock["median_us"] / ours["median_us"]
+    return results
+
+
+def table(results: dict[str, dict[str, float]]) -> str:
+    """The results as a Markdown table, with ratios to our daqp step (or the first QP step timed)."""
+    base_name = "qp step (daqp)" if "qp step (daqp)" in results else next(iter(results))
+    base = results[base_name]["median_us"]
+    lines = [
+        f"| method | median [µs] | p95 [µs] | × {base_name} | ours vs mink.solve_ik |",
+        "|---|---:|---:|---:|---:|",
+    ]
+    for name, r in results.items():
+        vs = f"{r['vs_mink']:.1f}× faster" if "vs_mink" in r else ""
+        lines.append(f"| {name} | {r['median_us']:.1f} | {r['p95_us']:.1f} | {r['median_us'] / base:.2f} | {vs} |")
+    return "\n".join(lines)
+
+
+def profile(n_steps: int = 20000, solver: str = "daqp") -> str:
+    """cProfile of our QP step: the 15 functions with the most internal time."""
+    robot = Robot.load("lab_arm")
+    refs = circle(n_steps)
+    step = qp_stepper(robot, solver, AnalyticBackend(robot).kin.ipk(refs[0].p))
+    profiler = cProfile.Profile()
+    profiler.enable()
+    for k in range(n_steps):
+        step(refs[k], refs[k + 1])
+    profiler.disable()
+    out = io.StringIO()
+    pstats.Stats(profiler, stream=out).sort_stats("tottime").print_stats(15)
+    return out.getvalue()
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=20000, help="timed steps per method")
+    parser.add_argument("--solvers", nargs="+", default=None, help="QP solvers (default: all installed)")
+    parser.add_argument("--profile", action="store_true", help="also print a cProfile of the daqp step")
+    args = parser.parse_args()
+    results = run(args.steps, args.solvers)
+    print(f"IK step, lab_arm, {args.steps} steps per method after warm-up, dt = {DT * 1e3:g} ms\n")
+    print(table(results))
+    if args.profile:
+        print()
+        print(profile(args.steps))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,152 @@
+"""The small dense QP of one inverse kinematics step, and the solvers that can take it.
+
+Every limit the IK passes to mink here is a box on Δq (``ConfigurationLimit`` and ``VelocityLimit`` on hinge and
+slide joints give G = [P; −P] with P a selection of identity rows), so the QP is::
+
+    minimise ½ Δqᵀ H Δq + fᵀ Δq   subject to   lb ≤ Δq ≤ ub
+
+and DAQP takes it as simple bounds, with no constraint matrix at all. The same minimiser as mink's stacked
+G Δq ≤ h form: the feasible set is the same, and H is positive definite (damping > 0).
+
+Pitfall: ``daqp.solve`` needs C-contiguous arrays; given a strided view (a block of a larger matrix) it returns a
+wrong answer without a word. :class:`BoxQP` owns contiguous buffers for that reason.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from typing import Any
+
+import daqp
+import numpy as np
+import qpsolvers
+from qpsolvers.warnings import SparseConversionWarning
+
+from fibo_qp.errors import ConfigError
+
+#: Bound that DAQP reads as "no bound" (its ``DAQP_INF``).
+INF = 1e30
+
+#: Options for the solvers reached through qpsolvers: tight enough that the limits hold to 1e-6 rad/s.
+SOLVER_OPTIONS: dict[str, dict[str, Any]] = {
+    "osqp": {"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iter": 100_000},
+    "proxqp": {"eps_abs": 1e-10},
+}
+
+#: DAQP exit flags (https://darnstrom.github.io/daqp/parameters), for error messages.
+DAQP_EXITFLAGS = {
+    2: "soft optimal",
+    1: "optimal",
+    -1: "infeasible",
+    -2: "cycling",
+    -3: "unbounded",
+    -4: "iteration limit",
+    -5: "nonconvex",
+    -6: "initial working set overdetermined",
+}
+
+
+#: QP solvers the IK supports (``daqp`` is called directly, the others through qpsolvers).
+SUPPORTED_SOLVERS = ("daqp", "osqp", "proxqp", "quadprog")
+
+
+def installed_solvers() -> list[str]:
+    """QP solvers that can be chosen with ``ik.solver``: the supported ones that qpsolvers finds installed."""
+    return sorted(s for s in qpsolvers.available_solvers if s in SUPPORTED_SOLVERS)
+
+
+def check_solver(name: object) -> str:
+    """Check the ``ik.solver`` setting.
+
+    Returns:
+        The solver name.
+
+    Raises:
+        ConfigError: ``name`` is not an installed QP solver; the message lists the installed ones.
+    """
+    installed = installed_solvers()
+    if not isinstance(name, str) or name not in installed:
+        raise ConfigError(
+            f"ik.solver: unknown or not installed QP solver {name!r}; installed solvers: "
+            f"{', '.join(installed)} (choose one of them, or install one: pip install 'fibo_qp[solvers]')"
+        )
+    return name
+
+
+class BoxQP:
+    """A dense QP with box constraints, preallocated, solved in place.
+
+    Fill :attr:`H`, :attr:`f`, :attr:`lb` and :attr:`ub`, then call :meth:`solve`.
+
+    Args:
+        n: Number of variables.
+        solver: QP solver name (see :func:`check_solver`); ``"daqp"`` is called directly, the others through
+            ``qpsolvers``.
+
+    Attributes:
+        H: Hessian, shape (n, n) [cost/rad²].
+        H_diag: A view of H's diagonal, shape (n,).
+        f: Linear term, shape (n,) [cost/rad].
+        lb: Lower bounds on the variables, shape (n,) [rad].
+        ub: Upper bounds on the variables, shape (n,) [rad].
+        x: Last solution, shape (n,) [rad] (a new array after each successful solve).
+    """
+
+    def __init__(self, n: int, solver: str = "daqp"):
+        self.solver = check_solver(solver)
+        self.n = n
+        self.H = np.zeros((n, n))
+        self.H_diag = self.H.reshape(-1)[:: n + 1]
+        self.f = np.zeros(n)
+        self.lb = np.full(n, -INF)
+        self.ub = np.full(n, INF)
+        self.x = np.zeros(n)
+        self._no_rows = np.zeros((0, n))
+        self._sense = np.zeros(n, dtype=np.intc)
+        self._options = SOLVER_OPTIONS.get(solver, {})
+        self._exitflag: int | None = None
+        self._finite = True
+        self._raised = ""
+
+    @property
+    def status(self) -> str:
+        """The solver's status at the last :meth:`solve`, as text."""
+        if self._exitflag is None:
+            return "not solved"
+        if self.solver == "daqp":
+            text = f"daqp exitflag {self._exitflag} ({DAQP_EXITFLAGS.get(self._exitflag, 'unknown')})"
+        else:
+            text = f"{self.solver}: {'solution found' if self._exitflag > 0 else 'no solution found'}"
+            if self._raised:
+                text += f" ({self._raised})"
+        return text if self._finite else f"{text}, but the solution is not finite"
+
+    def solve(self) -> bool:
+        """Solve the QP; the minimiser lands in :attr:`x`.
+
+        Returns:
+            Whether an optimal, finite solution was found (:attr:`status` says more).
+        """
+        self._finite, self._raised = True, ""
+        if self.solver == "daqp":
+            x, _, exitflag, _ = daqp.solve(self.H, self.f, self._no_rows, self.ub, self.lb, self._sense)
+            self._exitflag = int(exitflag)
+        else:
+            problem = qpsolvers.Problem(self.H, self.f, lb=self.lb, ub=self.ub)
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", SparseConversionWarning)
+                    warnings.filterwarnings("ignore", category=PendingDeprecationWarning, module="osqp")
+                    solution = qpsolvers.solve_problem(problem, solver=self.solver, **self._options)
+            except Exception as exc:  # the solver's own failure (osqp raises on lb > ub, for one)
+                self._exitflag, self._raised = 0, f"{type(exc).__name__}: {exc}"
+                return False
+            x = solution.x
+            self._exitflag = 1 if solution.found and x is not None else 0
+        if self._exitflag <= 0:
+            return False
+        self._finite = math.isfinite(sum(x.tolist()))  # inf or nan anywhere makes the sum so
+        if self._finite:
+            self.x = x  # the solver's own new array
+        return self._finite
