@@ -62,7 +62,6 @@ class Tracker:
         self.clipped_ticks = np.zeros(n, dtype=int)
         self.enabled = False
         self._stop_pending = False
-        self._cmd = np.zeros(n)
 
     def enable(self) -> None:
         """Start commanding (the lab's ``/enable`` true); resets the integral."""
@@ -87,14 +86,16 @@ class Tracker:
         if not self.enabled:
             if self._stop_pending:
                 self._stop_pending = False
-                return np.zeros_like(self._cmd)
+                return np.zeros_like(self.kp)
             return None
         error = ref.q - state.q  # [rad]
-        raw = ref.dq + self.kp * error + self.ki * (self.integral + error * self.dt)
+        self.integral += error * self.dt
+        raw = ref.dq + self.kp * error + self.ki * self.integral  # [rad/s]
         clipped = np.abs(raw) > self.velocity_limit
-        # Conditional integration: a saturated joint does not wind its integral further into saturation.
-        winding = clipped & (np.sign(error) == np.sign(raw))
-        self.integral += np.where(winding, 0.0, error * self.dt)
-        self.clipped_ticks += clipped
-        np.clip(raw, -self.velocity_limit, self.velocity_limit, out=self._cmd)
-        return self._cmd.copy()
+        if clipped.any():
+            # Conditional integration: a saturated joint does not wind its integral further into saturation.
+            winding = clipped & (np.sign(error) == np.sign(raw))
+            self.integral -= np.where(winding, error * self.dt, 0.0)
+            self.clipped_ticks += clipped
+            return np.clip(raw, -self.velocity_limit, self.velocity_limit)
+        return raw

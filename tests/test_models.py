@@ -67,6 +67,12 @@ def test_velocity_actuator_tracks_command(lab_arm: Robot) -> None:
     for _ in range(round(0.3 / model.opt.timestep)):  # settle for 0.3 s
         data.ctrl[lab_arm.actuator_ids] = cmd
         mujoco.mj_step(model, data)
-    # Velocity actuators have finite gain kv: gravity leaves a small steady velocity error (the tracker's integral
-    # term removes the resulting position error). Within 0.03 rad/s of the command after settling.
-    np.testing.assert_allclose(data.qvel[lab_arm.dof_adr], cmd, atol=0.03)
+    # A velocity actuator has a finite gain kv: at steady velocity it balances gravity, Coriolis and joint damping,
+    # kv·(cmd − q̇) = bias + damping·q̇, so the joint runs slower than commanded by that much (the tracker's integral
+    # term removes the resulting position error).
+    dof = lab_arm.dof_adr
+    kv = model.actuator_gainprm[lab_arm.actuator_ids, 0]
+    qvel = data.qvel[dof]
+    expected = cmd - (data.qfrc_bias[dof] + model.dof_damping[dof] * qvel) / kv
+    np.testing.assert_allclose(qvel, expected, atol=2e-3)  # [rad/s]
+    np.testing.assert_allclose(qvel, cmd, atol=0.06)  # [rad/s] within 6 % of the limit under gravity

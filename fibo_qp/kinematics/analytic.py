@@ -164,13 +164,35 @@ class AnalyticKinematics:
     def ivk(self, q: np.ndarray, dp: np.ndarray) -> IVKResult:
         """IVK: joint velocities [rad/s] that move the pen at ``dp`` [m/s] from ``q`` [rad].
 
-        Solves J·q̇ = ṗ exactly when the smallest singular value of J is at least ``sigma_threshold``; otherwise
-        q̇ = Jᵀ(JJᵀ + λ²I)⁻¹ṗ (damped least squares), which bounds |q̇| by |ṗ| / (2λ).
+        In the frame turned by q1 (tangential t, radial r, vertical z) the Jacobian is block diagonal: the yaw row
+        ``v_t = R·q̇1`` and the planar 2×2 block ``B·(q̇2, q̇3) = (v_r, v_z)``. Each block is solved exactly when its
+        smallest singular value is at least ``sigma_threshold``; otherwise by damped least squares
+        q̇ = Bᵀ(BBᵀ + λ²I)⁻¹v, which bounds |q̇| by |v| / (2λ). Since the frame change is a rotation, this is the
+        damped least-squares solution of J·q̇ = ṗ itself, applied only to the block that is near-singular.
         """
-        jac = self.jacobian(q)
-        sigma_min = float(np.linalg.svd(jac, compute_uv=False)[-1])
-        if sigma_min >= self.sigma_threshold:
-            return IVKResult(np.linalg.solve(jac, dp), damped=False, sigma_min=sigma_min)
+        q1, q2, q3 = float(q[0]), float(q[1]), float(q[2])
+        c1, s1 = math.cos(q1), math.sin(q1)
+        c2, s2 = math.cos(q2), math.sin(q2)
+        c23, s23 = math.cos(q2 + q3), math.sin(q2 + q3)
+        r = self.a0 + self.l1 * c2 + self.l2 * c23
+        a, b = -self.l1 * s2 - self.l2 * s23, -self.l2 * s23  # ∂R/∂q2, ∂R/∂q3 [m/rad]
+        c, d = self.l1 * c2 + self.l2 * c23, self.l2 * c23  # ∂z/∂q2, ∂z/∂q3 [m/rad]
+        vx, vy, v_z = float(dp[0]), float(dp[1]), float(dp[2])
+        v_r, v_t = c1 * vx + s1 * vy, -s1 * vx + c1 * vy
         lam2 = self.damping**2
-        dq = jac.T @ np.linalg.solve(jac @ jac.T + lam2 * np.eye(3), dp)
-        return IVKResult(dq, damped=True, sigma_min=sigma_min)
+        thr = self.sigma_threshold
+        # Yaw block.
+        damped = abs(r) < thr
+        dq1 = r * v_t / (r * r + lam2) if damped else v_t / r
+        # Planar block: singular values from the Frobenius norm and the determinant.
+        frob, det = a * a + b * b + c * c + d * d, a * d - b * c
+        sig_min = math.sqrt(max(0.0, 0.5 * (frob - math.sqrt(max(0.0, frob * frob - 4 * det * det)))))
+        if sig_min >= thr:
+            dq2, dq3 = (d * v_r - b * v_z) / det, (a * v_z - c * v_r) / det
+        else:
+            damped = True
+            m11, m12, m22 = a * a + b * b + lam2, a * c + b * d, c * c + d * d + lam2  # BBᵀ + λ²I
+            mdet = m11 * m22 - m12 * m12
+            w1, w2 = (m22 * v_r - m12 * v_z) / mdet, (m11 * v_z - m12 * v_r) / mdet
+            dq2, dq3 = a * w1 + c * w2, b * w1 + d * w2
+        return IVKResult(np.array([dq1, dq2, dq3]), damped=damped, sigma_min=min(abs(r), sig_min))

@@ -21,31 +21,24 @@ class ForwardKinematics:
         self.model = robot.model
         self.data = mujoco.MjData(robot.model)
         self._jacp = np.zeros((3, self.model.nv))  # (3, nv) [m/rad]
-        self._q = np.full(self.model.nq, np.nan)
-
-    def _update(self, q: np.ndarray) -> None:
-        if np.array_equal(q, self._q):
-            return
-        self.data.qpos[self.robot.qpos_adr] = q
-        mujoco.mj_kinematics(self.model, self.data)
-        mujoco.mj_comPos(self.model, self.data)
-        self._q[:] = q
-        mujoco.mj_jacSite(self.model, self.data, self._jacp, None, self.robot.pen_site_id)
 
     def position(self, q: np.ndarray) -> np.ndarray:
         """FPK: pen-tip position [m, world], shape (3,), at joint positions ``q`` [rad]."""
-        self._update(q)
+        self.data.qpos[self.robot.qpos_adr] = q
+        mujoco.mj_kinematics(self.model, self.data)
         return self.data.site_xpos[self.robot.pen_site_id].copy()
 
     def jacobian(self, q: np.ndarray) -> np.ndarray:
         """Pen-tip translational Jacobian ∂p/∂q [m/rad], shape (3, n)."""
-        self._update(q)
+        self.data.qpos[self.robot.qpos_adr] = q
+        mujoco.mj_kinematics(self.model, self.data)
+        mujoco.mj_comPos(self.model, self.data)
+        mujoco.mj_jacSite(self.model, self.data, self._jacp, None, self.robot.pen_site_id)
         return self._jacp[:, self.robot.dof_adr].copy()
 
     def velocity(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """FVK: pen-tip velocity ṗ = J(q)·q̇ [m/s, world], shape (3,)."""
-        self._update(q)
-        return self._jacp[:, self.robot.dof_adr] @ dq
+        return self.jacobian(q) @ dq
 
     def task_state(self, joint_state: JointState) -> TaskState:
         """Map a joint state to the pen's task state (the lab's ``forward`` server)."""

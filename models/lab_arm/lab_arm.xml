@@ -9,8 +9,8 @@
 
   <default>
     <default class="lab_arm">
-      <joint damping="0.01" armature="0.005" range="-3.14159265 3.14159265"/>
-      <velocity kv="30" ctrlrange="-1.0 1.0" forcerange="-8 8"/>
+      <joint damping="0.01" armature="0.01" range="-3.14159265 3.14159265"/>
+      <velocity kv="10" ctrlrange="-1.0 1.0" forcerange="-8 8"/>
       <default class="visual">
         <geom type="capsule" contype="0" conaffinity="0" group="2" density="0"/>
       </default>
