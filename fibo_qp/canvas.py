@@ -240,6 +240,11 @@ class Canvas:
         d = np.asarray(p, dtype=float) - self.origin
         return d @ np.stack([self.u, self._v, self.normal]).T
 
+    def to_plane(self, p: ArrayLike) -> np.ndarray:
+        """In-plane coordinates (a, b) [m] along (u, v) of world points [m], shape (2,) or (k, 2)."""
+        d = np.asarray(p, dtype=float) - self.origin
+        return d @ np.stack([self.u, self._v]).T
+
     def distance(self, p: ArrayLike) -> float | np.ndarray:
         """Signed distance from the plane along ``normal`` [m] (positive on the pen's side).
 
