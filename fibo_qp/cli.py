@@ -1,28 +1,147 @@
-"""The ``fibo-qp`` command line."""
+"""The ``fibo-qp`` command line.
+
+Exit codes (CONTRACT.md): 0 the drawing finished; 1 it finished but the limit report found a violation; 2 bad
+input (usage, config, letters, unreachable canvas): one line ``fibo-qp: error: ...`` on stderr, no traceback, no
+output files left behind.
+"""
 
 from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
+from typing import Any, NoReturn
 
 from fibo_qp import __version__
+from fibo_qp.errors import FiboQPError
+
+EXIT_OK, EXIT_VIOLATION, EXIT_BAD_INPUT = 0, 1, 2
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line (and exit 2)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_BAD_INPUT, f"fibo-qp: error: {message} (see: {self.prog} --help)\n")
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    """The parser of all subcommands."""
+    parser = _Parser(
         prog="fibo-qp",
         description="A simulated arm writes text on a plane: Ruckig trajectories, analytic or QP inverse "
         "kinematics, PI tracking in MuJoCo.",
     )
     parser.add_argument("--version", action="version", version=f"fibo-qp {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    draw = sub.add_parser("draw", help="draw TEXT and write its trace, limit report and pictures")
+    draw.add_argument("text", metavar="TEXT", help="the text to draw, e.g. FIBO")
+    draw.add_argument("--config", type=Path, metavar="FILE", help="YAML merged over the defaults")
+    draw.add_argument("--letters", type=Path, metavar="DIR", action="append", help="glyphs that add or replace")
+    draw.add_argument("--robot", metavar="NAME", help="model folder under models/ (default: lab_arm)")
+    draw.add_argument("--ik", choices=("qp", "analytic"), help="inverse kinematics backend (default: qp)")
+    draw.add_argument("--out", type=Path, metavar="DIR", default=Path("out"), help="output folder (default: out)")
+    draw.add_argument("--video", action="store_true", help="also write video.mp4")
+    draw.add_argument(
+        "--video-speed", type=float, default=1.0, metavar="X", help="video plays X times real speed (default 1)"
+    )
+    draw.add_argument("--viewer", action="store_true", help="replay the drawing in the interactive MuJoCo viewer")
+
+    config = sub.add_parser("config", help="print the full default config, every key with its meaning and unit")
+    config.add_argument("--robot", metavar="NAME", help="show the defaults of this model folder's robot")
+
+    letters = sub.add_parser("letters", help="list the glyphs available")
+    letters.add_argument("--letters", type=Path, metavar="DIR", action="append", help="glyphs that add or replace")
     return parser
 
 
+def _fail(message: str) -> int:
+    print(f"fibo-qp: error: {message}", file=sys.stderr)
+    return EXIT_BAD_INPUT
+
+
+def cmd_letters(args: argparse.Namespace) -> int:
+    from fibo_qp.scheduling.letters import LETTERS_DIR, load_glyphs
+
+    glyphs = load_glyphs([LETTERS_DIR, *(args.letters or [])])
+    names = sorted(glyphs)
+    shown = " ".join("' '" if n == " " else n for n in names)
+    print(f"{len(names)} glyphs: {shown}")
+    return EXIT_OK
+
+
+def cmd_config(args: argparse.Namespace) -> int:
+    from fibo_qp.config import commented_defaults
+    from fibo_qp.robot import Robot
+
+    if args.robot is not None:
+        Robot.load(args.robot)  # an unknown robot is an error that lists the model folders
+    sys.stdout.write(commented_defaults(args.robot))
+    return EXIT_OK
+
+
+def cmd_draw(args: argparse.Namespace) -> int:
+    from fibo_qp import drawing
+    from fibo_qp.terminal import Progress, print_report
+
+    if args.video_speed <= 0 or args.video_speed != args.video_speed:
+        return _fail(f"--video-speed {args.video_speed}: must be a number > 0")
+    overrides: dict[str, Any] = {}
+    if args.robot is not None:
+        overrides["robot"] = args.robot
+    if args.ik is not None:
+        overrides["ik"] = {"backend": args.ik}
+    drawing.check_writable(args.out)
+    if args.video:
+        from fibo_qp.video import choose_gl_backend
+
+        choose_gl_backend()
+    job = drawing.prepare(args.text, args.config, args.letters, overrides)
+    with Progress(total=sum(m.duration for m in job.moves), label=f"drawing {job.text!r}") as bar:
+        result = drawing.run(job, progress=bar.update)
+    strokes_doc = job.strokes_doc()
+    report = drawing.report_for(job, result, strokes_doc)
+
+    def pictures(folder: Path) -> None:
+        from fibo_qp.render import render_drawing, render_plots
+        from fibo_qp.trace_io import read_strokes
+
+        strokes = read_strokes(folder / "strokes.json")
+        render_drawing(result.trace, strokes, folder / "drawing.png")
+        render_plots(result.trace, strokes, folder / "plots.png")
+        if args.video:
+            from fibo_qp.video import render_video
+
+            render_video(job.robot, result.trace, strokes, folder / "video.mp4", speed=args.video_speed)
+
+    drawing.write_outputs(args.out, job, result, report, strokes_doc, extra=pictures)
+    print_report(report, args.out)
+    if args.viewer:
+        from fibo_qp.viewer import replay
+
+        replay(job.robot, result.trace)
+    return EXIT_OK if report["ok"] else EXIT_VIOLATION
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Run the command line; returns the exit code."""
     parser = build_parser()
-    parser.parse_args(argv)
-    parser.print_help()
-    return 0
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # --help, --version, or a usage error (already printed on one line)
+        return int(exc.code or 0)
+    if args.command is None:
+        parser.print_help()
+        return EXIT_OK
+    handlers = {"draw": cmd_draw, "letters": cmd_letters, "config": cmd_config}
+    try:
+        return handlers[args.command](args)
+    except FiboQPError as exc:
+        return _fail(str(exc).replace("\n", " "))
+    except KeyboardInterrupt:
+        print("fibo-qp: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

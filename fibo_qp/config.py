@@ -30,7 +30,7 @@ class Key:
     Attributes:
         kind: ``"float"``, ``"int"``, ``"vec3"``, ``"floats"`` (a scalar or a list of floats) or ``"str"``.
         check: ``"positive"`` (> 0), ``"nonnegative"`` (≥ 0), ``"fraction"`` (0 < x ≤ 1) or ``""``.
-        choices: Allowed strings (for ``"str"``); a callable returning them is evaluated lazily.
+        choices: Allowed strings (for ``"str"``; none: any string); a callable returning them is evaluated lazily.
     """
 
     kind: str
@@ -80,6 +80,21 @@ SPEC: dict[str, Key] = {
     "scheduler.epsilon": Key("float", "positive"),
     "scheduler.epsilon_joint": Key("float", "positive"),
     "scheduler.timeout": Key("float", "positive"),
+    "report.max_path_error_mm": Key("float", "positive"),
+    "report.max_off_plane_mm": Key("float", "positive"),
+    "report.velocity_tolerance": Key("float", "positive"),
+    "report.clearance_tolerance_mm": Key("float", "nonnegative"),
+    "faults.push_force": Key("vec3"),
+    "faults.push_start": Key("float", "nonnegative"),
+    "faults.push_duration": Key("float", "nonnegative"),
+    "faults.joint_noise": Key("float", "nonnegative"),
+    "faults.joint_velocity_noise": Key("float", "nonnegative"),
+    "faults.noise_seed": Key("int", "nonnegative"),
+    "faults.actuator_lag": Key("float", "nonnegative"),
+    "faults.actuator_limit": Key("float", "fraction"),
+    "faults.ik_failure_at": Key("float"),
+    "faults.stall_joint": Key("str"),
+    "faults.stall_at": Key("float", "nonnegative"),
 }
 SECTIONS = sorted({k.split(".")[0] for k in SPEC if "." in k})
 
@@ -160,8 +175,13 @@ def _check_leaf(key: str, value: Any, spec: Key, source: str) -> None:
     if spec.kind == "str":
         choices = spec.choices() if callable(spec.choices) else list(spec.choices)
         if not isinstance(value, str):
-            raise ConfigError(f"{where}: must be a string, one of {', '.join(choices)}")
-        if value not in choices:
+            allowed = f", one of {', '.join(choices)}" if choices else ""
+            raise ConfigError(f"{where}: must be a string{allowed}")
+        if choices and value not in choices:
+            if key == "robot":
+                raise ConfigError(
+                    f"{where}: unknown robot; available robots (model folders under models/): {', '.join(choices)}"
+                )
             raise ConfigError(f"{where}: not allowed; choose one of: {', '.join(choices)}")
         return
     if spec.kind == "vec3":
@@ -229,3 +249,41 @@ def load_config(
             f"sim.control_rate = {control}"
         )
     return config
+
+
+def commented_defaults(robot: str | None = None) -> str:
+    """The full default config as YAML text, every key with its comment (meaning and unit), for ``fibo-qp config``.
+
+    Values that the robot folder's ``config.yaml`` sets are shown in place of the package defaults, so that the text
+    is what ``fibo-qp draw --robot NAME`` starts from.
+    """
+    from fibo_qp.robot import DEFAULT_ROBOT, MODELS_DIR
+
+    robot = robot or DEFAULT_ROBOT
+    path = MODELS_DIR / robot / "config.yaml"
+    over = read_yaml(path) if path.is_file() else {}
+    validate(over, str(path))
+    over["robot"] = robot
+    lines: list[str] = []
+    section = ""
+    for line in DEFAULTS_PATH.read_text().splitlines():
+        stripped = line.lstrip()
+        indent = len(line) - len(stripped)
+        if stripped and not stripped.startswith("#") and ":" in stripped:
+            key, rest = stripped.split(":", 1)
+            if indent == 0:
+                section = key
+            table = over if indent == 0 else over.get(section, {})
+            if isinstance(table, Mapping) and key in table and not isinstance(table[key], Mapping):
+                comment = rest[rest.index("#") :] if "#" in rest else ""
+                value = yaml.safe_dump(table[key], default_flow_style=True).strip()
+                value = value.removesuffix("...").strip()
+                line = f"{' ' * indent}{key}: {value}".ljust(len(line) - len(comment)) + comment
+        lines.append(line.rstrip())
+    header = [
+        "# fibo_qp configuration: the full defaults"
+        + (f" for robot '{robot}'" if robot else "")
+        + ". Copy what you want to change into a file",
+        "# and pass it with --config FILE: a partial file is merged over these defaults key by key.",
+    ]
+    return "\n".join(header + lines[2:]) + "\n"

@@ -25,7 +25,7 @@ ik:
   branch: up               # analytic IK elbow branch: up | down
   position_cost: 1.0       # pen position task cost [cost/m]
   orientation_cost: 0.0    # pen orientation task cost [cost/rad] (0 for the 3-joint arm)
-  plane_cost: 1.0          # pen-to-canvas distance task cost [cost/m]
+  plane_cost: 100.0        # pen-to-canvas distance task cost [cost/m]: keeps the pen on the plane first when the QP cannot meet the whole target
   posture_cost: 0.001      # posture task toward home [cost/rad]
   damping: 1.0e-6          # Levenberg-Marquardt damping of the QP [cost]
   velocity_limit_scale: 1.0  # QP joint-velocity limit as a fraction of the robot's limit
@@ -39,6 +39,25 @@ trajectory:
 
 scheduler:
   proximity: task          # task | joint: where the proximity detector measures
-  epsilon: 0.0005          # task-space proximity tolerance ‖p_f − FK(q)‖ [m]
+  epsilon: 0.0001          # task-space proximity tolerance ‖p_f − FK(q)‖ [m]
   epsilon_joint: 0.005     # joint-space proximity tolerance ‖IPK(p_f) − q‖ [rad]
   timeout: 1.0             # extra time after a move's duration before its via point counts as missed [s]
+
+report:
+  max_path_error_mm: 0.3   # pen-down in-plane path error budget [mm]; above it the report flags a violation
+  max_off_plane_mm: 0.2    # pen-down distance-from-plane budget [mm]
+  velocity_tolerance: 1.02 # allowed peak measured |dq| as a multiple of each joint's velocity limit
+  clearance_tolerance_mm: 0.2  # how far below `lift` the pen may dip while travelling [mm]
+
+faults:                    # injected faults, to test robustness (all off by default; fibo_qp/faults.py)
+  push_force: [0.0, 0.0, 0.0]  # external force on the pen's link during the push [N, world]
+  push_start: 0.0          # when the push starts [s]
+  push_duration: 0.0       # how long it lasts [s] (0: no push)
+  joint_noise: 0.0         # σ of Gaussian noise on the measured joint positions [rad]
+  joint_velocity_noise: 0.0  # σ of Gaussian noise on the measured joint velocities [rad/s]
+  noise_seed: 0            # seed of the noise (runs stay deterministic)
+  actuator_lag: 0.0        # time constant of a first-order lag between command and actuator [s] (0: none)
+  actuator_limit: 1.0      # the actuators reach only this fraction of the velocity limit
+  ik_failure_at: -1.0      # at this time [s] the QP's reference is put outside the joint range: infeasible (-1: never)
+  stall_joint: ""          # this joint's actuator holds it still from stall_at on ("": none)
+  stall_at: 0.0            # when the joint stalls [s]

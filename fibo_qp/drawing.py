@@ -1,0 +1,242 @@
+"""``fibo-qp draw``: from text to a drawing, its trace, its limit report and its pictures.
+
+:func:`prepare` builds everything before anything moves (config, robot, glyphs, layout, plan, preflight and
+timing); :func:`run` simulates it; :func:`write_outputs` writes the files into a temporary folder beside ``--out``
+and moves them in only when all are written, so that a failure never leaves half an output behind.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from fibo_qp.canvas import Canvas
+from fibo_qp.config import load_config
+from fibo_qp.errors import ConfigError
+from fibo_qp.faults import Faults, push_recovery
+from fibo_qp.kinematics.analytic import AnalyticKinematics
+from fibo_qp.kinematics.forward import ForwardKinematics
+from fibo_qp.kinematics.server import AnalyticBackend, InverseBackend
+from fibo_qp.report import ReportLimits, build_report
+from fibo_qp.robot import Robot
+from fibo_qp.scheduling.letters import LETTERS_DIR, layout, load_glyphs, stroke_points
+from fibo_qp.scheduling.plan import TimedMove, build_plan, time_plan
+from fibo_qp.scheduling.proximity import ProximityDetector
+from fibo_qp.sim import SimResult, SimSettings, Simulation
+from fibo_qp.timing import TimingSettings
+from fibo_qp.trace import write_trace_csv
+from fibo_qp.tracker import Tracker, per_joint
+
+
+@dataclass
+class Job:
+    """A prepared drawing: everything checked and timed, nothing moved yet.
+
+    Attributes:
+        text: The text to draw.
+        config: The merged, validated config.
+        robot: The arm.
+        canvas: The drawing plane.
+        strokes: The strokes laid out on the canvas (world coordinates).
+        moves: The timed plan.
+        ik_name: ``"qp"`` or ``"analytic"``.
+    """
+
+    text: str
+    config: dict[str, Any]
+    robot: Robot
+    canvas: Canvas
+    strokes: list[Any]
+    moves: list[TimedMove]
+    ik_name: str
+
+    def strokes_doc(self) -> dict[str, Any]:
+        """The ``strokes.json`` content (CONTRACT.md)."""
+        r = self.robot
+        return {
+            "text": self.text,
+            "model": str(r.scene_path),
+            "pen_site": "pen_tip",
+            "joints": {
+                name: {
+                    "velocity_limit": float(r.velocity_limit[j]),
+                    "acceleration_limit": float(r.acceleration_limit[j]),
+                    "range": [float(r.q_lower[j]), float(r.q_upper[j])],
+                }
+                for j, name in enumerate(r.joint_names)
+            },
+            "canvas": self.canvas.as_dict(),
+            "strokes": [
+                {"letter": ws.letter, "stroke": ws.stroke, "points": stroke_points(ws, 0.001).tolist()}
+                for ws in self.strokes
+            ],
+        }
+
+
+def prepare(
+    text: str,
+    config_path: Path | None = None,
+    letters_dirs: list[Path] | None = None,
+    overrides: dict[str, Any] | None = None,
+) -> Job:
+    """Load, lay out, plan, preflight and time a drawing.
+
+    Raises:
+        FiboQPError: Bad config, letters or robot, or a point of the plan out of reach (exit 2 on the command line).
+    """
+    config = load_config(config_path, overrides)
+    robot = Robot.load(config["robot"])
+    canvas = Canvas.from_config(config["canvas"], str(config_path or "config"))
+    glyphs = load_glyphs([LETTERS_DIR, *(letters_dirs or [])])
+    strokes = layout(text, glyphs, canvas)
+    p_home = ForwardKinematics(robot).position(robot.q_home)
+    moves = build_plan(strokes, canvas.normal, canvas.lift, p_home)
+    kin = AnalyticKinematics(robot, branch=config["ik"]["branch"])
+    timing = TimingSettings.from_mapping(config["trajectory"])
+    timed = time_plan(moves, kin.ipk, kin.jacobian, robot, timing)
+    Faults.from_mapping(config["faults"]).check(
+        robot.joint_names, config["ik"]["backend"], str(config_path or "config")
+    )
+    return Job(text, config, robot, canvas, strokes, timed, config["ik"]["backend"])
+
+
+def make_ik(job: Job) -> InverseBackend:
+    """The inverse kinematics backend the config asks for."""
+    cfg = job.config["ik"]
+    if job.ik_name == "analytic":
+        return AnalyticBackend(job.robot, branch=cfg["branch"])
+    from fibo_qp.ik import IKSettings, QPInverseKinematics
+
+    ik = QPInverseKinematics(job.robot, IKSettings.from_mapping(cfg))
+    ik.set_plane(job.canvas.origin, job.canvas.normal)
+    return ik
+
+
+def run(job: Job, progress: Callable[[float], None] | None = None) -> SimResult:
+    """Simulate the prepared drawing."""
+    cfg = job.config
+    sim_settings = SimSettings(
+        control_rate=cfg["sim"]["control_rate"],
+        physics_rate=cfg["sim"]["physics_rate"],
+        timeout=cfg["scheduler"]["timeout"],
+    )
+    n = job.robot.nq
+    tracker = Tracker(
+        per_joint(cfg["tracker"]["kp"], n, "tracker.kp"),
+        per_joint(cfg["tracker"]["ki"], n, "tracker.ki"),
+        job.robot.velocity_limit,
+        sim_settings.dt,
+    )
+    mode = cfg["scheduler"]["proximity"]
+    eps = cfg["scheduler"]["epsilon"] if mode == "task" else cfg["scheduler"]["epsilon_joint"]
+    proximity = ProximityDetector(mode, eps)
+    faults = Faults.from_mapping(cfg["faults"])
+    sim = Simulation(
+        job.robot,
+        job.moves,
+        make_ik(job),
+        tracker,
+        proximity,
+        sim_settings,
+        canvas=job.canvas,
+        canvas_extent=text_extent(job),
+        faults=faults,
+    )
+    return sim.run(progress)
+
+
+def text_extent(job: Job) -> np.ndarray:
+    """Bounding box of the strokes in canvas coordinates [[u_min, v_min], [u_max, v_max]] [m]."""
+    pts = np.concatenate([stroke_points(ws, 0.002) for ws in job.strokes])
+    uv = job.canvas.to_plane(pts)
+    return np.array([uv.min(axis=0), uv.max(axis=0)])
+
+
+def report_for(job: Job, result: SimResult, strokes_doc: dict[str, Any]) -> dict[str, Any]:
+    """The limit report of a run."""
+    r = job.robot
+    lengthened = [
+        {
+            "move": i,
+            "kind": m.kind,
+            "letter": m.letter,
+            "stroke": m.stroke,
+            "requested_s": m.motion.requested_duration,
+            "duration_s": m.duration,
+        }
+        for i, m in enumerate(job.moves)
+        if m.motion.lengthened
+    ]
+    report = build_report(
+        text=job.text,
+        ik=job.ik_name,
+        trace=result.trace,
+        strokes=strokes_doc["strokes"],
+        canvas=job.canvas,
+        velocity_limit=r.velocity_limit,
+        q_lower=r.q_lower,
+        q_upper=r.q_upper,
+        final_state=result.final_state.name,
+        fault_reason=result.fault_reason,
+        wall_time=result.wall_time,
+        ik_step_s=result.ik_step_s,
+        clipped_ticks=result.clipped_ticks,
+        move_times=result.move_times,
+        lengthened=lengthened,
+        limits=ReportLimits(**job.config["report"]),
+    )
+    faults = Faults.from_mapping(job.config["faults"])
+    report["faults"] = {k: v for k, v in job.config["faults"].items() if getattr(Faults(), k) != v}
+    if faults.push_active:
+        tr = result.trace
+        error = np.linalg.norm(tr.p - tr.p_ref, axis=1)
+        report["push"] = push_recovery(tr.t, error, faults, job.config["report"]["max_path_error_mm"] * 1e-3)
+    return report
+
+
+def check_writable(out_dir: Path) -> None:
+    """Fail early (before simulating) when ``out_dir`` cannot be created or written.
+
+    Raises:
+        ConfigError: The folder (or its parent) is not writable, or is a file.
+    """
+    parent = out_dir if out_dir.exists() else out_dir.parent
+    while not parent.exists():
+        parent = parent.parent
+    if out_dir.exists() and not out_dir.is_dir():
+        raise ConfigError(f"--out {out_dir}: is a file, not a folder; give a folder path")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise ConfigError(f"--out {out_dir}: cannot write in {parent}; choose a writable folder")
+
+
+def write_outputs(
+    out_dir: Path,
+    job: Job,
+    result: SimResult,
+    report: dict[str, Any],
+    strokes_doc: dict[str, Any],
+    extra: Callable[[Path], None] | None = None,
+) -> None:
+    """Write trace.csv, strokes.json, report.json (and what ``extra`` adds) into ``out_dir`` all at once."""
+    out_dir = out_dir.resolve()
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
+    try:
+        write_trace_csv(result.trace, tmp / "trace.csv")
+        (tmp / "strokes.json").write_text(json.dumps(strokes_doc, indent=1) + "\n")
+        (tmp / "report.json").write_text(json.dumps(report, indent=2) + "\n")
+        if extra is not None:
+            extra(tmp)
+        out_dir.mkdir(exist_ok=True)
+        for f in sorted(tmp.iterdir()):
+            os.replace(f, out_dir / f.name)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)

@@ -1,0 +1,53 @@
+"""The lab's proximity detector: has the pen reached the current via point?
+
+Task space (default): ‖p_f − FPK(q)‖ ≤ ε. Joint space: ‖q_f − q‖ ≤ ε_q, with q_f = IPK(p_f) computed when the
+plan was checked. Like the lab's node it checks every tick but reports only when the guard first holds for the
+current via point.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+MODES = ("task", "joint")
+
+
+class ProximityDetector:
+    """Emits "reached" once per via point.
+
+    Args:
+        mode: ``"task"`` or ``"joint"``.
+        epsilon: Tolerance: [m] in task space, [rad] in joint space.
+    """
+
+    def __init__(self, mode: str = "task", epsilon: float = 5e-4):
+        if mode not in MODES:
+            raise ValueError(f"proximity mode must be one of {MODES}, not {mode!r}")
+        self.mode = mode
+        self.epsilon = float(epsilon)
+        self._target: np.ndarray | None = None
+        self._reported = False
+
+    def set_target(self, p_f: np.ndarray, q_f: np.ndarray | None = None) -> None:
+        """A new current via point (the scheduler's ``/via_points``): p_f [m], and q_f [rad] for joint mode."""
+        target = p_f if self.mode == "task" else q_f
+        if target is None:
+            raise ValueError("joint-space proximity needs the via point's joint configuration q_f")
+        self._target = np.array(target, dtype=float)
+        self._reported = False
+
+    def distance(self, p: np.ndarray, q: np.ndarray) -> float:
+        """Distance to the current via point, [m] or [rad] by mode (inf when there is none)."""
+        if self._target is None:
+            return float("inf")
+        d = self._target - (p if self.mode == "task" else q)
+        return math.sqrt(float(d @ d))
+
+    def check(self, p: np.ndarray, q: np.ndarray) -> bool:
+        """True on the first tick the guard holds for the current via point (the ``/hasReached`` event)."""
+        if self._reported or self.distance(p, q) > self.epsilon:
+            return False
+        self._reported = True
+        return True

@@ -1,0 +1,42 @@
+"""``--viewer``: replay a drawing in MuJoCo's interactive viewer (needs a display)."""
+
+from __future__ import annotations
+
+import os
+import time
+
+import numpy as np
+
+from fibo_qp.errors import FiboQPError
+from fibo_qp.robot import Robot
+from fibo_qp.trace_io import Trace
+
+
+def replay(robot: Robot, trace: Trace) -> None:
+    """Show the trace's joint motion at real speed in the passive viewer until the window is closed.
+
+    Raises:
+        FiboQPError: There is no display (no ``DISPLAY`` or ``WAYLAND_DISPLAY``).
+    """
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise FiboQPError(
+            "--viewer needs a display (DISPLAY is not set); the drawing's files were written - use --video for a "
+            "video instead"
+        )
+    import mujoco
+    import mujoco.viewer
+
+    model = robot.model
+    data = mujoco.MjData(model)
+    with mujoco.viewer.launch_passive(model, data) as viewer:
+        start = time.perf_counter()
+        k = 0
+        while viewer.is_running() and k < len(trace.t):
+            now = time.perf_counter() - start
+            k = int(np.searchsorted(trace.t, now))
+            if k >= len(trace.t):
+                break
+            data.qpos[robot.qpos_adr] = trace.q[k]
+            mujoco.mj_kinematics(model, data)
+            viewer.sync()
+            time.sleep(0.01)
