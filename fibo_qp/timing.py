@@ -1,25 +1,27 @@
-"""Timing from the limits: the α limits that keep every joint and the pen within bounds along a whole move.
+"""Timing from the limits: α(t) for a move that keeps every joint and the pen within bounds along its whole path.
 
 Along a path p(s) with joint image q(s) = IPK(p(s)), a profile α(t) gives q̇ = q′(α)·α̇ and q̈ = q′·α̈ + q″·α̇².
-With |α̇| ≤ V and |α̈| ≤ A, it suffices that, at every sample s_k and for every joint j (limits scaled by
-``joint_limit_margin``)::
+Here q′ = J⁻¹p′ and q″ = J⁻¹(p″ − J̇q′), with J̇q′ = (dJ/ds)·q′ by a central difference of the Jacobian along q′
+(step 1e-6 rad): both are evaluated at each sample (to ~1e-9), not taken as finite differences of the sampled q(s).
+
+Linear moves (:func:`time_linear`) are timed along the path: the joint image is sampled on a fine grid
+(:func:`path_grid`: at most :data:`GRID_SPACING` apart, at least ``samples_per_segment`` intervals per segment, both
+sides of every join of a :class:`~fibo_qp.path_chain.PathChain`), and :func:`fibo_qp.path_timing.time_path` gives the
+fastest smoothed α(t) that meets every joint and pen limit at every point (limits on the joints scaled by
+``joint_limit_margin``), slow only where the path needs it.
+
+The earlier rule, one pair of α limits (V, A) for a whole move from sufficient conditions at every sample::
 
     |q′_j|·V ≤ v_j,      |q′_j|·A + |q″_j|·V² ≤ a_j,
 
-and likewise for the pen with p′, p″ and the pen speed and acceleration limits. Here q′ = J⁻¹p′ and
-q″ = J⁻¹(p″ − J̇q′), with J̇q′ = (dJ/ds)·q′ by a central difference of the Jacobian along q′ (step 1e-6 rad):
-both are evaluated at each sample (to ~1e-9), not taken as finite differences of the sampled q(s). For each V the
-largest A follows; V is then chosen to minimise the Ruckig duration (a grid search, refined twice).
-α's jerk limit is the pen jerk limit over max|p′| (the path length for lines and arcs). Joint moves use the same
-rule with q′ = q_f − q_i, q″ = 0, and a jerk limit that ramps the acceleration in pen_acceleration / pen_jerk
-seconds, as the pen's does.
-
-:class:`JointPathSamples` and :func:`alpha_limits` are public so that a path can also be timed piecewise (slow only
-where a stretch needs it, e.g. near a singularity).
+(and likewise for the pen), with V chosen to minimise the Ruckig duration, stays available as :func:`alpha_limits`
+and :func:`time_linear_uniform`, for comparison. Joint moves (:func:`time_joint`) use it with q′ = q_f − q_i and
+q″ = 0, where it is exact, and a jerk limit that ramps the acceleration in pen_acceleration / pen_jerk seconds.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -30,6 +32,7 @@ import numpy as np
 import yaml
 
 from fibo_qp.errors import ConfigError
+from fibo_qp.path_timing import time_path
 from fibo_qp.trajectory import AlphaLimits, AlphaProfile, JointMove, LinearMove, PathLike, TrajectoryError
 
 DEFAULTS_PATH = Path(__file__).resolve().parent / "defaults.yaml"
@@ -37,6 +40,9 @@ DEFAULTS_PATH = Path(__file__).resolve().parent / "defaults.yaml"
 _CAP_V, _CAP_A, _CAP_J = 1e3, 1e6, 1e9
 _JAC_STEP = 1e-6  # [rad] configuration step of the Jacobian's directional derivative
 _GRID = 24  # candidate α velocity limits per refinement round
+GRID_SPACING = 5e-4
+"""Largest distance [m] along the path between two samples of a linearly timed move (see :func:`path_grid`)."""
+_JOIN_STEP = 1e-9  # path parameter between the two samples on either side of a join
 
 
 class JointLimits(Protocol):
@@ -124,20 +130,20 @@ def sample_joint_path(
     path: PathLike,
     ipk: Callable[[np.ndarray], np.ndarray],
     jacobian: Callable[[np.ndarray], np.ndarray],
-    samples: int,
+    samples: int | np.ndarray,
 ) -> JointPathSamples:
-    """Map ``samples + 1`` evenly spaced points of ``path`` to joint space, with q′ and q″ (module docstring).
+    """Map points of ``path`` to joint space, with q′ and q″ (module docstring).
 
     Args:
         path: The path p(s).
         ipk: p [m] ↦ q [rad]; its errors (e.g. ``ReachabilityError``) propagate.
         jacobian: q [rad] ↦ ∂p/∂q [m/rad], square.
-        samples: Number of intervals.
+        samples: Number of evenly spaced intervals, or the path parameters s_k themselves (e.g. :func:`path_grid`).
 
     Raises:
         TrajectoryError: The Jacobian is not square, or singular at a sample.
     """
-    s = np.linspace(0.0, 1.0, samples + 1)
+    s = np.linspace(0.0, 1.0, samples + 1) if isinstance(samples, int) else np.asarray(samples, dtype=float)
     q_rows, dq_rows, d2q_rows, dp_n, d2p_n = [], [], [], [], []
     for sk in s:
         p, dp, d2p = path.point(sk), path.d1(sk), path.d2(sk)
@@ -165,6 +171,30 @@ def sample_joint_path(
     return JointPathSamples(s, np.array(q_rows), np.array(dq_rows), np.array(d2q_rows), np.array(dp_n), np.array(d2p_n))
 
 
+def path_grid(path: PathLike, settings: TimingSettings, spacing: float = GRID_SPACING) -> np.ndarray:
+    """The path parameters at which a linearly timed move is sampled, shape (k,), from 0 to 1.
+
+    Each segment (the whole path, unless it has ``breaks`` as a :class:`~fibo_qp.path_chain.PathChain` does) gets
+    max(``samples_per_segment``, ⌈length / spacing⌉) equal intervals; each join is sampled on both sides (at
+    b − 1e-9 and at b), since the curvature, and so q″, may jump there.
+
+    Args:
+        path: The path.
+        settings: ``samples_per_segment``.
+        spacing: Largest distance [m] between samples.
+    """
+    breaks = list(getattr(path, "breaks", (0.0, 1.0)))
+    length = float(path.length)
+    parts = []
+    for i, (b0, b1) in enumerate(itertools.pairwise(breaks)):
+        n = max(settings.samples_per_segment, math.ceil(length * (b1 - b0) / spacing))
+        pts = np.linspace(b0, b1, n + 1)[:-1]
+        if i > 0:
+            pts = np.concatenate([[b0 - min(_JOIN_STEP, (b0 - breaks[i - 1]) / (4 * n))], pts])
+        parts.append(pts)
+    return np.concatenate([*parts, [1.0]])
+
+
 def alpha_limits(
     samples: JointPathSamples,
     limits: JointLimits,
@@ -190,20 +220,52 @@ def time_linear(
     settings: TimingSettings,
     requested_duration: float | None = None,
 ) -> LinearMove:
-    """Time a task-space move along ``path`` from the joint and pen limits.
+    """Time a task-space move along ``path`` from the joint and pen limits, varying its speed along the path.
 
     Args:
-        path: The segment.
+        path: The segment or chain, at constant speed in s (Line, Arc, PathChain).
         ipk: p [m] ↦ q [rad] (e.g. ``AnalyticKinematics.ipk``).
         jacobian: q [rad] ↦ ∂p/∂q [m/rad] (e.g. ``AnalyticKinematics.jacobian``).
         limits: Joint velocity and acceleration limits (e.g. the :class:`~fibo_qp.robot.Robot`).
         settings: Pen limits, joint margin and sample count.
         requested_duration: Desired duration [s]; lengthened if the limits need more (``move.lengthened``).
 
+    Returns:
+        The move; its ``limits`` is a :class:`~fibo_qp.path_timing.PathTimingInfo`.
+
     Raises:
         ReachabilityError: A sample of the path is out of reach (from ``ipk``).
-        TrajectoryError: The path crosses a singular configuration, or Ruckig fails.
+        TrajectoryError: The path crosses a singular configuration.
         ConfigError: ``requested_duration`` is negative.
+    """
+    samples = sample_joint_path(path, ipk, jacobian, path_grid(path, settings))
+    return time_samples(path, samples, limits, settings, requested_duration)
+
+
+def time_samples(
+    path: PathLike,
+    samples: JointPathSamples,
+    limits: JointLimits,
+    settings: TimingSettings,
+    requested_duration: float | None = None,
+) -> LinearMove:
+    """:func:`time_linear` on a joint path already sampled (e.g. on :func:`path_grid`)."""
+    profile, info = time_path(samples, limits, settings, requested_duration)
+    return LinearMove(path, profile, info)
+
+
+def time_linear_uniform(
+    path: PathLike,
+    ipk: Callable[[np.ndarray], np.ndarray],
+    jacobian: Callable[[np.ndarray], np.ndarray],
+    limits: JointLimits,
+    settings: TimingSettings,
+    requested_duration: float | None = None,
+) -> LinearMove:
+    """Time a task-space move with one pair of α limits for the whole path (:func:`alpha_limits`) and Ruckig.
+
+    Arguments and errors as :func:`time_linear` (Ruckig failures raise ``TrajectoryError``); slower wherever one
+    stretch of the path is slower than the rest.
     """
     lim = alpha_limits(sample_joint_path(path, ipk, jacobian, settings.samples_per_segment), limits, settings)
     profile = AlphaProfile(lim.velocity, lim.acceleration, lim.jerk, requested_duration)

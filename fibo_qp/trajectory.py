@@ -9,20 +9,22 @@ plans from 0 to 1, at rest at both ends, with limits on α̇ [1/s], α̈ [1/s²]
 
 - joint mode: q_r = (1 − α)·q_i + α·q_f,  q̇_r = α̇·(q_f − q_i).
 
-Which α limits keep the joints and the pen within their limits is decided in :mod:`fibo_qp.timing`; the moves here
-only evaluate. A move is sampled at any time t [s] since its start; before 0 it holds its start, after its
-duration its end (exactly). Per call, :meth:`LinearMove.reference` costs one Ruckig ``at_time`` and a few 3-vector
-operations.
+How α(t) keeps the joints and the pen within their limits is decided in :mod:`fibo_qp.timing`; the moves here
+only evaluate. A move's α(t) is any :class:`Profile`: an :class:`AlphaProfile` (Ruckig, uniform limits) or a
+:class:`~fibo_qp.path_profile.PathProfile` (a speed that varies along the path). A move is sampled at any time
+t [s] since its start; before 0 it holds its start, after its duration its end (exactly). Per call,
+:meth:`LinearMove.reference` costs one profile evaluation (~1 µs) and a few 3-vector operations.
 
 Any path with ``point(s)``, ``d1(s)``, ``d2(s)`` and ``length`` for s ∈ [0, 1] (:class:`PathLike`) can be a linear
-move's path: tangent-continuous segments joined into one such path can be drawn with one profile, without a stop.
+move's path: tangent-continuous segments joined into one such path (:class:`~fibo_qp.path_chain.PathChain`) are
+drawn with one profile, without a stop.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 from ruckig import InputParameter, Result, Ruckig, RuckigError, Trajectory
@@ -55,6 +57,22 @@ class PathLike(Protocol):
 
     def d2(self, s: float) -> np.ndarray:
         """p″(s) = d²p/ds² [m], shape (3,)."""
+        ...
+
+
+class Profile(Protocol):
+    """A path parameter α(t) from 0 to 1, at rest at both ends (:class:`AlphaProfile`, ``PathProfile``)."""
+
+    duration: float
+    requested_duration: float | None
+
+    @property
+    def lengthened(self) -> bool:
+        """True when a requested duration was too short and the profile takes longer."""
+        ...
+
+    def at(self, t: float) -> tuple[float, float, float]:
+        """(α, α̇ [1/s], α̈ [1/s²]) at ``t`` [s]; (0, 0, 0) for t ≤ 0 and exactly (1, 0, 0) for t ≥ duration."""
         ...
 
 
@@ -166,16 +184,17 @@ class LinearMove:
     Args:
         path: The segment (or any :class:`PathLike`), s ∈ [0, 1].
         profile: Its timing α(t).
+        limits: What timed it: :class:`AlphaLimits`, a ``PathTimingInfo``, or ``None``.
 
     Attributes:
         path: The segment.
         profile: The α profile.
         start: p(0) [m, world], shape (3,).
         end: p(1) [m, world], shape (3,).
-        limits: The α limits chosen by :mod:`fibo_qp.timing` and what set them, or ``None``.
+        limits: What :mod:`fibo_qp.timing` chose and what bound it, or ``None``.
     """
 
-    def __init__(self, path: PathLike, profile: AlphaProfile, limits: AlphaLimits | None = None):
+    def __init__(self, path: PathLike, profile: Profile, limits: Any = None):
         self.path = path
         self.profile = profile
         self.start = np.array(path.point(0.0), dtype=float)

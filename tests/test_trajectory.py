@@ -236,7 +236,7 @@ def test_segment_near_the_stretched_singular_pose_is_slowed_within_limits(
     move_near = time_linear(near, kin.ipk, kin.jacobian, lab_arm, settings)
     move_far = time_linear(far, kin.ipk, kin.jacobian, lab_arm, settings)
     assert move_near.duration > 1.5 * move_far.duration
-    assert move_near.limits is not None and "joint_3" in move_near.limits.acceleration_bound
+    assert move_near.limits is not None and move_near.limits.binding == "joint_3 acceleration"
     vel, acc = joint_extremes(move_near, kin, lab_arm)
     assert vel.max() <= settings.joint_limit_margin * 1.01
     assert acc.max() <= settings.joint_limit_margin * 1.01

@@ -1,0 +1,187 @@
+"""Pen-down time against the time-optimal bound (TOPP-RA) on the same pieces, with the same joint limits.
+
+The pieces are the stretches of each stroke between corners (:func:`fibo_qp.path_chain.smooth_runs`): the pen is at
+rest at both ends of each, as the plan has it. For each piece the joint path q(σ) (σ the arc length [m]) is the
+analytic IPK sampled every 0.25 mm and interpolated by a cubic spline; TOPP-RA (the optional ``toppra`` package,
+``pip install fibo_qp[bench]``) computes the least time from rest to rest under |q̇_j| ≤ v_j and |q̈_j| ≤ a_j.
+
+Three bounds per piece:
+
+- ``bound``: the robot's full joint limits (what the joints can physically do);
+- ``bound_margin``: the limits scaled by ``trajectory.joint_limit_margin`` (what our timing allows itself);
+- ``bound_pen``: the full joint limits plus the pen speed limit (``trajectory.pen_speed``), as our timing has it.
+
+"ours" is the planned pen-down time: the sum of the durations of the plan's ``draw`` moves (``fibo_qp.drawing.
+prepare``), per letter and in total; "ours, loops whole" the same with closed loops drawn as one move
+(``build_plan(..., proximity_guard=None)``), which the current proximity detector does not allow (plan.py).
+Ratios: ours / bound, and ours / (bound / margin), the second a rough allowance for the margin (exact for
+velocity-bound stretches, generous to us for acceleration-bound ones, whose time grows only as 1/√margin);
+ours / bound_margin is the exact like-for-like figure.
+
+Run ``python benchmarks/bench_timing.py [TEXT]``; :func:`run` returns the same figures as a dict.
+
+Measured on FIBO with the default limits (ours / TOPP-RA, total): 1.436 with one Ruckig profile per segment under
+uniform α limits (F 1.224, I 1.286, B 1.510, O 1.578); 1.166 with one profile per smooth stretch timed along the
+joint path (F 1.137, I 1.151, B 1.130, O 1.257, the O cut in two for the proximity detector), 1.134 with the O whole.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import sys
+import time
+from typing import Any
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import numpy as np
+
+from fibo_qp.drawing import prepare
+from fibo_qp.kinematics.analytic import AnalyticKinematics
+from fibo_qp.kinematics.forward import ForwardKinematics
+from fibo_qp.path_chain import smooth_runs
+from fibo_qp.scheduling.plan import build_plan, time_plan
+from fibo_qp.timing import TimingSettings
+
+SPACING = 2.5e-4  # [m] joint-path samples and TOPP-RA grid points along a piece
+MISSING = "toppra is not installed (pip install 'fibo_qp[bench]' or pip install toppra): timing benchmark skipped"
+
+
+def _topp_duration(ss: np.ndarray, qs: np.ndarray, vlim: np.ndarray, alim: np.ndarray, gridpoints: np.ndarray) -> float:
+    """TOPP-RA's least rest-to-rest time [s] along the spline through (ss, qs) under |q̇| ≤ vlim, |q̈| ≤ alim."""
+    import toppra as ta
+    import toppra.algorithm as algo
+    import toppra.constraint as constraint
+
+    path = ta.SplineInterpolator(ss, qs)
+    cons = [
+        constraint.JointVelocityConstraint(np.column_stack([-vlim, vlim])),
+        constraint.JointAccelerationConstraint(np.column_stack([-alim, alim])),
+    ]
+    inst = algo.TOPPRA(cons, path, gridpoints=gridpoints, parametrizer="ParametrizeConstAccel")
+    traj = inst.compute_trajectory(0.0, 0.0)
+    if traj is None:
+        raise RuntimeError("TOPP-RA found no parameterisation")
+    return float(traj.duration)
+
+
+def piece_bounds(
+    segments: list[Any], kin: AnalyticKinematics, vlim: np.ndarray, alim: np.ndarray, margin: float, pen_speed: float
+) -> dict[str, float]:
+    """The three TOPP-RA bounds [s] (module docstring) of one piece and its length [m]."""
+    ss, qs, base = [], [], 0.0
+    for i, seg in enumerate(segments):
+        n = max(4, int(np.ceil(seg.length / SPACING)))
+        for k in range(n + (1 if i == len(segments) - 1 else 0)):
+            ss.append(base + seg.length * k / n)
+            qs.append(kin.ipk(seg.point(k / n)))
+        base += seg.length
+    ss_a, qs_a = np.array(ss), np.array(qs)
+    grid = np.linspace(0.0, base, max(50, int(np.ceil(base / SPACING))) + 1)
+    aug = np.column_stack([qs_a, ss_a])  # σ as a fourth coordinate: its rate is the pen speed
+    return {
+        "length_m": base,
+        "bound_s": _topp_duration(ss_a, qs_a, vlim, alim, grid),
+        "bound_margin_s": _topp_duration(ss_a, qs_a, margin * vlim, margin * alim, grid),
+        "bound_pen_s": _topp_duration(ss_a, aug, np.append(vlim, pen_speed), np.append(alim, 1e6), grid),
+    }
+
+
+def run(text: str = "FIBO", overrides: dict[str, Any] | None = None) -> dict[str, Any]:
+    """Bounds and our planned times, per letter and in total (see the module docstring).
+
+    Args:
+        text: The text to plan.
+        overrides: Config overrides passed to :func:`fibo_qp.drawing.prepare`.
+
+    Returns:
+        ``{"skipped": reason}`` without toppra; otherwise the margin, the plan's pen-down and total durations [s],
+        per-letter and total figures (``ours_s``, ``bound_s``, ``bound_margin_s``, ``bound_pen_s``, ``pieces``,
+        ``ratio``, ``ratio_margin``, ``ratio_like_for_like``), and the wall time of planning and of TOPP-RA [s].
+    """
+    try:
+        import toppra  # noqa: F401
+    except ImportError:
+        return {"skipped": MISSING}
+    logging.getLogger("toppra").setLevel(logging.ERROR)
+    w0 = time.perf_counter()
+    job = prepare(text, overrides=overrides)
+    plan_s = time.perf_counter() - w0
+    settings = TimingSettings.from_mapping(job.config["trajectory"])
+    margin = settings.joint_limit_margin
+    kin = AnalyticKinematics(job.robot, branch=job.config["ik"]["branch"])
+    vlim = np.asarray(job.robot.velocity_limit, dtype=float)
+    alim = np.asarray(job.robot.acceleration_limit, dtype=float)
+    letters: dict[str, dict[str, float]] = {}
+    w1 = time.perf_counter()
+    for ws in job.strokes:
+        row = letters.setdefault(ws.letter, {"ours_s": 0.0, "bound_s": 0.0, "bound_margin_s": 0.0, "bound_pen_s": 0.0})
+        for run_ in smooth_runs(ws.segments):
+            b = piece_bounds(run_, kin, vlim, alim, margin, settings.pen_speed)
+            for key in ("bound_s", "bound_margin_s", "bound_pen_s"):
+                row[key] += b[key]
+            row["pieces"] = row.get("pieces", 0) + 1
+    topp_s = time.perf_counter() - w1
+    for m in job.moves:
+        if m.kind == "draw":
+            letters[m.letter]["ours_s"] += m.duration
+    # The same plan with closed loops kept whole (for a proximity detector that allows it; see plan.py).
+    p_home = ForwardKinematics(job.robot).position(job.robot.q_home)
+    whole = build_plan(job.strokes, job.canvas.normal, job.canvas.lift, p_home, proximity_guard=None)
+    for m in time_plan(whole, kin.ipk, kin.jacobian, job.robot, settings):
+        if m.kind == "draw":
+            row = letters[m.letter]
+            row["ours_whole_s"] = row.get("ours_whole_s", 0.0) + m.duration
+    keys = ("ours_s", "ours_whole_s", "bound_s", "bound_margin_s", "bound_pen_s")
+    total = {k: sum(r[k] for r in letters.values()) for k in keys}
+    total["pieces"] = sum(r["pieces"] for r in letters.values())
+    for row in [*letters.values(), total]:
+        row["ratio"] = row["ours_s"] / row["bound_s"]
+        row["ratio_margin"] = row["ours_s"] / (row["bound_s"] / margin)
+        row["ratio_like_for_like"] = row["ours_s"] / row["bound_margin_s"]
+        row["ratio_whole"] = row["ours_whole_s"] / row["bound_s"]
+    return {
+        "text": text,
+        "margin": margin,
+        "pen_down_s": total["ours_s"],
+        "duration_s": sum(m.duration for m in job.moves),
+        "draw_moves": sum(1 for m in job.moves if m.kind == "draw"),
+        "letters": letters,
+        "total": total,
+        "plan_wall_s": plan_s,
+        "topp_wall_s": topp_s,
+    }
+
+
+def markdown(res: dict[str, Any]) -> str:
+    """The figures of :func:`run` as a Markdown table."""
+    if "skipped" in res:
+        return res["skipped"]
+    m = res["margin"]
+    lines = [
+        f"Pen-down time of '{res['text']}' against TOPP-RA (full joint limits; our timing uses margin {m:g}).",
+        "",
+        "| letter | pieces | ours [s] | TOPP-RA [s] | ours / TOPP-RA | ours / (TOPP-RA / margin) "
+        "| TOPP-RA at margin [s] | ours / that | TOPP-RA + pen speed [s] | ours, loops whole [s] | that / TOPP-RA |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    rows = [*res["letters"].items(), ("**total**", res["total"])]
+    for name, r in rows:
+        lines.append(
+            f"| {name} | {r['pieces']} | {r['ours_s']:.3f} | {r['bound_s']:.3f} | {r['ratio']:.3f} | "
+            f"{r['ratio_margin']:.3f} | {r['bound_margin_s']:.3f} | {r['ratio_like_for_like']:.3f} | "
+            f"{r['bound_pen_s']:.3f} | {r['ours_whole_s']:.3f} | {r['ratio_whole']:.3f} |"
+        )
+    lines += [
+        "",
+        f"Plan: {res['draw_moves']} draw moves, pen down {res['pen_down_s']:.3f} s, "
+        f"all moves {res['duration_s']:.3f} s (planned; the closed loop ends each move when the pen is within ε "
+        "of its end). "
+        f"Planning {res['plan_wall_s']:.2f} s, TOPP-RA {res['topp_wall_s']:.2f} s wall.",
+    ]
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    print(markdown(run(sys.argv[1] if len(sys.argv) > 1 else "FIBO")))
