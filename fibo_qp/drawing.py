@@ -98,7 +98,7 @@ def prepare(
     glyphs = load_glyphs([LETTERS_DIR, *(letters_dirs or [])])
     strokes = layout(text, glyphs, canvas)
     p_home = ForwardKinematics(robot).position(robot.q_home)
-    moves = build_plan(strokes, canvas.normal, canvas.lift, p_home)
+    moves = build_plan(strokes, canvas.normal, canvas.lift, p_home, proximity_guard=None)
     kin = AnalyticKinematics(robot, branch=config["ik"]["branch"])
     timing = TimingSettings.from_mapping(config["trajectory"])
     timed = time_plan(moves, kin.ipk, kin.jacobian, robot, timing)

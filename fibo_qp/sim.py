@@ -88,6 +88,11 @@ class SimResult:
         return float(self.trace.t[-1]) if len(self.trace.t) else 0.0
 
 
+def closes_on_itself(move: Any) -> bool:
+    """Whether a move ends where it starts (a closed loop such as "O") though its path is not tiny."""
+    return bool(np.linalg.norm(move.end - move.start) < 1e-6 and move.motion.path.length > 1e-3)
+
+
 def place_canvas(model: mujoco.MjModel, data: mujoco.MjData, canvas: Canvas, extent: np.ndarray) -> None:
     """Move the scene's ``canvas`` plate to the configured plane, under the text.
 
@@ -217,7 +222,7 @@ class Simulation:
                 move = None
             if out.via_points is not None:
                 move, move_index, t_move = out.via_points.move, out.via_points.index, t
-                self.proximity.set_target(move.end, getattr(move, "q_end", None))
+                self.proximity.set_target(move.end, getattr(move, "q_end", None), leave_first=closes_on_itself(move))
             if out.enable is True:
                 self.tracker.enable()
             elif out.enable is False:

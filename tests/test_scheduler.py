@@ -86,3 +86,14 @@ def test_proximity_joint_space() -> None:
     assert det.check(np.zeros(3), np.array([0.1, 0.2, 0.305]))
     with pytest.raises(ValueError, match="needs the via point's joint configuration"):
         det.set_target(np.zeros(3))
+
+
+def test_proximity_closed_loop_waits_until_the_pen_has_left() -> None:
+    det = ProximityDetector("task", epsilon=1e-3)
+    q = np.zeros(3)
+    home = np.array([1.0, 0.0, 0.0])
+    det.set_target(home, leave_first=True)
+    assert not det.check(home, q)  # at the start of the loop: not reached
+    assert not det.check(home + np.array([0.0015, 0.0, 0.0]), q)  # still within 2ε
+    assert not det.check(home + np.array([0.003, 0.0, 0.0]), q)  # left: now armed
+    assert det.check(home + np.array([0.0005, 0.0, 0.0]), q)  # back: reached

@@ -3,6 +3,9 @@
 Task space (default): ‖p_f − FPK(q)‖ ≤ ε. Joint space: ‖q_f − q‖ ≤ ε_q, with q_f = IPK(p_f) computed when the
 plan was checked. Like the lab's node it checks every tick but reports only when the guard first holds for the
 current via point.
+
+A closed loop (a stroke such as "O" that ends where it starts) is within ε of its end at its start: for such a
+move the detector is armed only once the pen has been more than 2ε away from the via point (``leave_first``).
 """
 
 from __future__ import annotations
@@ -29,14 +32,22 @@ class ProximityDetector:
         self.epsilon = float(epsilon)
         self._target: np.ndarray | None = None
         self._reported = False
+        self._armed = True
 
-    def set_target(self, p_f: np.ndarray, q_f: np.ndarray | None = None) -> None:
-        """A new current via point (the scheduler's ``/via_points``): p_f [m], and q_f [rad] for joint mode."""
+    def set_target(self, p_f: np.ndarray, q_f: np.ndarray | None = None, leave_first: bool = False) -> None:
+        """A new current via point (the scheduler's ``/via_points``).
+
+        Args:
+            p_f: The via point [m, world].
+            q_f: Its joint configuration [rad] (needed in joint mode).
+            leave_first: Report only after the pen has been more than 2ε away from the via point (a closed loop).
+        """
         target = p_f if self.mode == "task" else q_f
         if target is None:
             raise ValueError("joint-space proximity needs the via point's joint configuration q_f")
         self._target = np.array(target, dtype=float)
         self._reported = False
+        self._armed = not leave_first
 
     def distance(self, p: np.ndarray, q: np.ndarray) -> float:
         """Distance to the current via point, [m] or [rad] by mode (inf when there is none)."""
@@ -47,7 +58,13 @@ class ProximityDetector:
 
     def check(self, p: np.ndarray, q: np.ndarray) -> bool:
         """True on the first tick the guard holds for the current via point (the ``/hasReached`` event)."""
-        if self._reported or self.distance(p, q) > self.epsilon:
+        if self._reported:
+            return False
+        distance = self.distance(p, q)
+        if not self._armed:
+            self._armed = distance > 2 * self.epsilon
+            return False
+        if distance > self.epsilon:
             return False
         self._reported = True
         return True
