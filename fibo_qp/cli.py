@@ -37,16 +37,27 @@ def build_parser() -> argparse.ArgumentParser:
 
     draw = sub.add_parser("draw", help="draw TEXT and write its trace, limit report and pictures")
     draw.add_argument("text", metavar="TEXT", help="the text to draw, e.g. FIBO")
-    draw.add_argument("--config", type=Path, metavar="FILE", help="YAML merged over the defaults")
-    draw.add_argument("--letters", type=Path, metavar="DIR", action="append", help="glyphs that add or replace")
-    draw.add_argument("--robot", metavar="NAME", help="model folder under models/ (default: lab_arm)")
-    draw.add_argument("--ik", choices=("qp", "analytic"), help="inverse kinematics backend (default: qp)")
-    draw.add_argument("--out", type=Path, metavar="DIR", default=Path("out"), help="output folder (default: out)")
-    draw.add_argument("--video", action="store_true", help="also write video.mp4")
-    draw.add_argument(
-        "--video-speed", type=float, default=1.0, metavar="X", help="video plays X times real speed (default 1)"
-    )
-    draw.add_argument("--viewer", action="store_true", help="replay the drawing in the interactive MuJoCo viewer")
+    run = sub.add_parser("run", help="execute a via-point file (as written by 'fibo-qp plan') like draw")
+    run.add_argument("plan", metavar="FILE", type=Path, help="the via-point YAML file")
+    for p in (draw, run):
+        p.add_argument("--config", type=Path, metavar="FILE", help="YAML merged over the defaults")
+        if p is draw:
+            p.add_argument("--letters", type=Path, metavar="DIR", action="append", help="glyphs that add or replace")
+        p.add_argument("--robot", metavar="NAME", help="model folder under models/ (default: lab_arm)")
+        p.add_argument("--ik", choices=("qp", "analytic"), help="inverse kinematics backend (default: qp)")
+        p.add_argument("--out", type=Path, metavar="DIR", default=Path("out"), help="output folder (default: out)")
+        p.add_argument("--video", action="store_true", help="also write video.mp4")
+        p.add_argument(
+            "--video-speed", type=float, default=1.0, metavar="X", help="video plays X times real speed (default 1)"
+        )
+        p.add_argument("--viewer", action="store_true", help="replay the drawing in the interactive MuJoCo viewer")
+
+    plan = sub.add_parser("plan", help="write the via points that 'fibo-qp draw TEXT' would execute")
+    plan.add_argument("text", metavar="TEXT", help="the text to plan, e.g. FIBO")
+    plan.add_argument("--config", type=Path, metavar="FILE", help="YAML merged over the defaults")
+    plan.add_argument("--letters", type=Path, metavar="DIR", action="append", help="glyphs that add or replace")
+    plan.add_argument("--robot", metavar="NAME", help="model folder under models/ (default: lab_arm)")
+    plan.add_argument("--out", type=Path, metavar="FILE", required=True, help="the via-point YAML file to write")
 
     config = sub.add_parser("config", help="print the full default config, every key with its meaning and unit")
     config.add_argument("--robot", metavar="NAME", help="show the defaults of this model folder's robot")
@@ -81,23 +92,53 @@ def cmd_config(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _overrides(args: argparse.Namespace) -> dict[str, Any]:
+    overrides: dict[str, Any] = {}
+    if getattr(args, "robot", None) is not None:
+        overrides["robot"] = args.robot
+    if getattr(args, "ik", None) is not None:
+        overrides["ik"] = {"backend": args.ik}
+    return overrides
+
+
+def cmd_plan(args: argparse.Namespace) -> int:
+    from fibo_qp import drawing
+    from fibo_qp.kinematics import ForwardKinematics
+    from fibo_qp.scheduling.viafile import plan_document, write_plan
+
+    out: Path = args.out
+    if out.is_dir():
+        return _fail(f"--out {out}: is a folder; give the path of the YAML file to write")
+    drawing.check_writable(out.parent if str(out.parent) else Path("."))
+    job = drawing.prepare(args.text, args.config, args.letters, _overrides(args))
+    start = ForwardKinematics(job.robot).position(job.robot.q_home)
+    doc = plan_document(job.moves, job.text, job.robot.name, start)
+    tmp = out.with_name(f".{out.name}.tmp")
+    write_plan(tmp, doc)
+    tmp.replace(out)
+    total = sum(m.duration for m in job.moves)
+    print(f"{len(job.moves)} moves, {total:.2f} s planned, written to {out}")
+    return EXIT_OK
+
+
 def cmd_draw(args: argparse.Namespace) -> int:
     from fibo_qp import drawing
     from fibo_qp.terminal import Progress, print_report
 
     if args.video_speed <= 0 or args.video_speed != args.video_speed:
         return _fail(f"--video-speed {args.video_speed}: must be a number > 0")
-    overrides: dict[str, Any] = {}
-    if args.robot is not None:
-        overrides["robot"] = args.robot
-    if args.ik is not None:
-        overrides["ik"] = {"backend": args.ik}
+    overrides = _overrides(args)
     drawing.check_writable(args.out)
     if args.video:
         from fibo_qp.video import choose_gl_backend
 
         choose_gl_backend()
-    job = drawing.prepare(args.text, args.config, args.letters, overrides)
+    if args.command == "run":
+        if not args.plan.is_file():
+            return _fail(f"{args.plan}: no such via-point file")
+        job = drawing.prepare_plan(args.plan, args.config, overrides)
+    else:
+        job = drawing.prepare(args.text, args.config, args.letters, overrides)
     with Progress(total=sum(m.duration for m in job.moves), label=f"drawing {job.text!r}") as bar:
         result = drawing.run(job, progress=bar.update)
     strokes_doc = job.strokes_doc()
@@ -134,7 +175,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.command is None:
         parser.print_help()
         return EXIT_OK
-    handlers = {"draw": cmd_draw, "letters": cmd_letters, "config": cmd_config}
+    handlers = {"draw": cmd_draw, "run": cmd_draw, "plan": cmd_plan, "letters": cmd_letters, "config": cmd_config}
     try:
         return handlers[args.command](args)
     except FiboQPError as exc:

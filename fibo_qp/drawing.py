@@ -108,6 +108,31 @@ def prepare(
     return Job(text, config, robot, canvas, strokes, timed, config["ik"]["backend"])
 
 
+def prepare_plan(
+    plan_path: Path,
+    config_path: Path | None = None,
+    overrides: dict[str, Any] | None = None,
+) -> Job:
+    """Load a via-point file (``fibo-qp run``), preflight and time its moves (durations honoured when feasible).
+
+    Raises:
+        FiboQPError: Bad config, robot or file, or a point out of reach.
+    """
+    from fibo_qp.scheduling.viafile import read_plan, strokes_of
+
+    config = load_config(config_path, overrides)
+    robot = Robot.load(config["robot"])
+    canvas = Canvas.from_config(config["canvas"], str(config_path or "config"))
+    p_home = ForwardKinematics(robot).position(robot.q_home)
+    text, moves = read_plan(plan_path, p_home)
+    kin = AnalyticKinematics(robot, branch=config["ik"]["branch"])
+    timed = time_plan(moves, kin.ipk, kin.jacobian, robot, TimingSettings.from_mapping(config["trajectory"]))
+    Faults.from_mapping(config["faults"]).check(
+        robot.joint_names, config["ik"]["backend"], str(config_path or "config")
+    )
+    return Job(text, config, robot, canvas, strokes_of(moves), timed, config["ik"]["backend"])
+
+
 def make_ik(job: Job) -> InverseBackend:
     """The inverse kinematics backend the config asks for."""
     cfg = job.config["ik"]
@@ -155,6 +180,8 @@ def run(job: Job, progress: Callable[[float], None] | None = None) -> SimResult:
 
 def text_extent(job: Job) -> np.ndarray:
     """Bounding box of the strokes in canvas coordinates [[u_min, v_min], [u_max, v_max]] [m]."""
+    if not job.strokes:
+        return np.array([[0.0, 0.0], [job.canvas.letter_height, job.canvas.letter_height]])
     pts = np.concatenate([stroke_points(ws, 0.002) for ws in job.strokes])
     uv = job.canvas.to_plane(pts)
     return np.array([uv.min(axis=0), uv.max(axis=0)])
