@@ -19,6 +19,7 @@ import pstats
 import time
 import warnings
 from collections.abc import Callable
+from typing import Any
 
 import mink
 import numpy as np
@@ -81,59 +82,82 @@ def analytic_stepper(robot: Robot) -> Callable[[TaskState, TaskState], object]:
     return lambda ref, ref_next: backend.step(ref, ref_next, DT)
 
 
-def run(n_steps: int = 20000, solvers: list[str] | None = None, warmup: int = 1000) -> dict[str, dict[str, float]]:
-    """Time each method over ``n_steps`` steps (after ``warmup`` more).
+def run(
+    n_steps: int = 20000,
+    solvers: list[str] | None = None,
+    warmup: int = 1000,
+    mink_solvers: list[str] | None = None,
+) -> dict[str, dict[str, Any]]:
+    """Time each method over ``n_steps`` steps (after ``warmup`` more), in interleaved rounds of ``ROUND`` steps.
+
+    Args:
+        n_steps: Timed steps per method.
+        solvers: QP solvers for our step (default: all installed).
+        warmup: Steps per method run first and dropped.
+        mink_solvers: Solvers for stock ``mink.solve_ik`` (default: the same as ``solvers``).
 
     Returns:
-        ``{method: {"median_us", "p95_us", "steps"}}`` with per-step median and 95th percentile [µs], and for our
-        steps ``"vs_mink"``: how many times faster than ``mink.solve_ik`` with the same solver (medians).
+        ``{key: {"label", "median_us", "p95_us", "steps"}}`` keyed ``qp_<solver>`` (our step),
+        ``mink_solve_ik_<solver>`` (stock mink) and ``analytic``, with per-step median and 95th percentile [µs];
+        our steps also carry ``"vs_mink"``: how many times faster than ``mink.solve_ik`` with the same solver
+        (ratio of medians), where that was timed.
     """
     robot = Robot.load("lab_arm")
     solvers = installed_solvers() if solvers is None else solvers
+    mink_solvers = solvers if mink_solvers is None else mink_solvers
     total = n_steps + warmup
     refs = circle(total)
     q0 = AnalyticBackend(robot).kin.ipk(refs[0].p)
-    methods: dict[str, Callable[[TaskState, TaskState], object]] = {}
+    methods: dict[str, tuple[str, Callable[[TaskState, TaskState], object]]] = {}
     for s in solvers:
-        methods[f"qp step ({s})"] = qp_stepper(robot, s, q0)
-    for s in solvers:
-        methods[f"mink.solve_ik ({s})"] = mink_stepper(robot, s, q0)
-    methods["analytic IPK + IVK"] = analytic_stepper(robot)
+        methods[f"qp_{s}"] = (f"qp step ({s})", qp_stepper(robot, s, q0))
+    for s in mink_solvers:
+        methods[f"mink_solve_ik_{s}"] = (f"mink.solve_ik ({s})", mink_stepper(robot, s, q0))
+    methods["analytic"] = ("analytic IPK + IVK", analytic_stepper(robot))
 
-    times = {name: np.zeros(total) for name in methods}
+    times = {key: np.zeros(total) for key in methods}
     clock = time.perf_counter_ns
-    warnings.simplefilter("ignore", SparseConversionWarning)  # stock mink + osqp warns on every call
-    for start in range(0, total, ROUND):
-        stop = min(start + ROUND, total)
-        for name, step in methods.items():
-            out = times[name]
-            for k in range(start, stop):
-                ref, ref_next = refs[k], refs[k + 1]
-                t0 = clock()
-                step(ref, ref_next)
-                out[k] = clock() - t0
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SparseConversionWarning)  # stock mink + osqp warns on every call
+        warnings.filterwarnings("ignore", category=PendingDeprecationWarning, module="osqp")
+        for start in range(0, total, ROUND):
+            stop = min(start + ROUND, total)
+            for key, (_, step) in methods.items():
+                out = times[key]
+                for k in range(start, stop):
+                    ref, ref_next = refs[k], refs[k + 1]
+                    t0 = clock()
+                    step(ref, ref_next)
+                    out[k] = clock() - t0
 
-    results: dict[str, dict[str, float]] = {}
-    for name, ns in times.items():
+    results: dict[str, dict[str, Any]] = {}
+    for key, ns in times.items():
         us = ns[warmup:] / 1e3
-        results[name] = {"median_us": float(np.median(us)), "p95_us": float(np.percentile(us, 95)), "steps": n_steps}
+        results[key] = {
+            "label": methods[key][0],
+            "median_us": float(np.median(us)),
+            "p95_us": float(np.percentile(us, 95)),
+            "steps": n_steps,
+        }
     for s in solvers:
-        ours, stock = results[f"qp step ({s})"], results[f"mink.solve_ik ({s})"]
-        ours["vs_mink"] = stock["median_us"] / ours["median_us"]
+        if f"mink_solve_ik_{s}" in results:
+            ours, stock = results[f"qp_{s}"], results[f"mink_solve_ik_{s}"]
+            ours["vs_mink"] = stock["median_us"] / ours["median_us"]
     return results
 
 
-def table(results: dict[str, dict[str, float]]) -> str:
-    """The results as a Markdown table, with ratios to our daqp step (or the first QP step timed)."""
-    base_name = "qp step (daqp)" if "qp step (daqp)" in results else next(iter(results))
-    base = results[base_name]["median_us"]
+def table(results: dict[str, dict[str, Any]]) -> str:
+    """The results as a Markdown table, with ratios to our daqp step (or the first method timed)."""
+    base_key = "qp_daqp" if "qp_daqp" in results else next(iter(results))
+    base = results[base_key]["median_us"]
     lines = [
-        f"| method | median [µs] | p95 [µs] | × {base_name} | ours vs mink.solve_ik |",
+        f"| method | median [µs] | p95 [µs] | × {results[base_key]['label']} | ours vs mink.solve_ik |",
         "|---|---:|---:|---:|---:|",
     ]
-    for name, r in results.items():
+    for r in results.values():
         vs = f"{r['vs_mink']:.1f}× faster" if "vs_mink" in r else ""
-        lines.append(f"| {name} | {r['median_us']:.1f} | {r['p95_us']:.1f} | {r['median_us'] / base:.2f} | {vs} |")
+        ratio = r["median_us"] / base
+        lines.append(f"| {r['label']} | {r['median_us']:.1f} | {r['p95_us']:.1f} | {ratio:.2f} | {vs} |")
     return "\n".join(lines)
 
 

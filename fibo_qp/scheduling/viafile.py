@@ -53,7 +53,10 @@ def _floats(x: np.ndarray) -> list[float]:
 def segments_of(move: Move) -> list[Segment]:
     """The lines and arcs of a move's path."""
     seg = move.segment
-    return list(seg.segments) if isinstance(seg, PathChain) else [seg]
+    if isinstance(seg, PathChain):
+        return list(seg.segments)
+    assert isinstance(seg, (Line, Arc)), f"unexpected path {type(seg).__name__}"
+    return [seg]
 
 
 def plan_document(moves: list[TimedMove], text: str, robot: str, start: np.ndarray) -> dict[str, Any]:
