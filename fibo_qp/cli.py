@@ -62,6 +62,11 @@ def build_parser() -> argparse.ArgumentParser:
     config = sub.add_parser("config", help="print the full default config, every key with its meaning and unit")
     config.add_argument("--robot", metavar="NAME", help="show the defaults of this model folder's robot")
 
+    bench = sub.add_parser("bench", help="benchmark analytic against QP inverse kinematics, side by side")
+    bench.add_argument(
+        "--out", type=Path, metavar="FILE", help="write the figures as JSON (a Markdown table goes to stdout)"
+    )
+
     letters = sub.add_parser("letters", help="list the glyphs available")
     letters.add_argument("--letters", type=Path, metavar="DIR", action="append", help="glyphs that add or replace")
     return parser
@@ -80,6 +85,16 @@ def cmd_letters(args: argparse.Namespace) -> int:
     shown = " ".join("' '" if n == " " else n for n in names)
     print(f"{len(names)} glyphs: {shown}")
     return EXIT_OK
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    from fibo_qp.bench import main_bench
+
+    if args.out is not None:
+        from fibo_qp.drawing import check_writable
+
+        check_writable(args.out.parent if str(args.out.parent) else Path("."))
+    return main_bench(args.out)
 
 
 def cmd_config(args: argparse.Namespace) -> int:
@@ -175,7 +190,14 @@ def main(argv: list[str] | None = None) -> int:
     if args.command is None:
         parser.print_help()
         return EXIT_OK
-    handlers = {"draw": cmd_draw, "run": cmd_draw, "plan": cmd_plan, "letters": cmd_letters, "config": cmd_config}
+    handlers = {
+        "draw": cmd_draw,
+        "run": cmd_draw,
+        "plan": cmd_plan,
+        "letters": cmd_letters,
+        "config": cmd_config,
+        "bench": cmd_bench,
+    }
     try:
         return handlers[args.command](args)
     except FiboQPError as exc:
