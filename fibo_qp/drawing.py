@@ -25,9 +25,10 @@ from fibo_qp.faults import Faults, push_recovery
 from fibo_qp.kinematics.analytic import AnalyticKinematics
 from fibo_qp.kinematics.forward import ForwardKinematics
 from fibo_qp.kinematics.server import AnalyticBackend, InverseBackend
+from fibo_qp.path import Segment
 from fibo_qp.report import ReportLimits, build_report
 from fibo_qp.robot import Robot
-from fibo_qp.scheduling.letters import LETTERS_DIR, layout, load_glyphs, stroke_points
+from fibo_qp.scheduling.letters import LETTERS_DIR, WorldStroke, layout, load_glyphs, stroke_points
 from fibo_qp.scheduling.plan import TimedMove, build_plan, time_plan
 from fibo_qp.scheduling.proximity import ProximityDetector
 from fibo_qp.sim import SimResult, SimSettings, Simulation
@@ -106,6 +107,40 @@ def prepare(
         robot.joint_names, config["ik"]["backend"], str(config_path or "config")
     )
     return Job(text, config, robot, canvas, strokes, timed, config["ik"]["backend"])
+
+
+def prepare_segments(
+    strokes: list[list[Segment]],
+    config_path: Path | None = None,
+    overrides: dict[str, Any] | None = None,
+    text: str = "",
+) -> Job:
+    """Plan given strokes (each a list of :class:`~fibo_qp.path.Line` / :class:`~fibo_qp.path.Arc` on the canvas
+    plane, in world coordinates [m]) as :func:`prepare` plans laid-out text: the small API to draw any path.
+
+    Example::
+
+        line = Line(np.array([0.15, -0.02, 0.0]), np.array([0.15, 0.02, 0.0]))
+        job = prepare_segments([[line]])
+        result = run(job)
+        report = report_for(job, result, job.strokes_doc())
+
+    Raises:
+        FiboQPError: Bad config, a stroke off the canvas plane, or a point out of reach.
+    """
+    config = load_config(config_path, overrides)
+    robot = Robot.load(config["robot"])
+    canvas = Canvas.from_config(config["canvas"], str(config_path or "config"))
+    world = [WorldStroke("", i, list(segs)) for i, segs in enumerate(strokes)]
+    for ws in world:
+        off = np.abs(np.asarray(canvas.distance(stroke_points(ws, 0.001)))).max()
+        if off > 1e-9:
+            raise ConfigError(f"stroke {ws.stroke} is {off * 1e3:.3f} mm off the canvas plane; strokes lie on it")
+    p_home = ForwardKinematics(robot).position(robot.q_home)
+    moves = build_plan(world, canvas.normal, canvas.lift, p_home, proximity_guard=None)
+    kin = AnalyticKinematics(robot, branch=config["ik"]["branch"])
+    timed = time_plan(moves, kin.ipk, kin.jacobian, robot, TimingSettings.from_mapping(config["trajectory"]))
+    return Job(text, config, robot, canvas, world, timed, config["ik"]["backend"])
 
 
 def prepare_plan(

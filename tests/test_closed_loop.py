@@ -1,0 +1,29 @@
+"""Closed loop, both IK backends: a 40 mm line and a 20 mm-radius half circle on the canvas (the motion chain's
+acceptance figures), through the small segments API."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fibo_qp.drawing import prepare_segments, report_for, run
+from fibo_qp.path import Arc, Line
+
+
+@pytest.mark.parametrize("ik", ["qp", "analytic"])
+def test_line_and_half_circle(ik: str) -> None:
+    z = 0.0
+    line = Line(np.array([0.17, -0.04, z]), np.array([0.17, 0.0, z]))  # 40 mm along the writing direction
+    half = Arc(np.array([0.19, 0.01, z]), np.array([0.17, 0.03, z]), np.array([0.15, 0.01, z]))  # r = 20 mm
+    job = prepare_segments([[line], [half]], overrides={"ik": {"backend": ik}})
+    assert half.radius == pytest.approx(0.02) and half.sweep == pytest.approx(np.pi)
+    result = run(job)
+    report = report_for(job, result, job.strokes_doc())
+    assert report["final_state"] == "DONE"
+    assert report["max_path_error_mm"] <= 0.3
+    assert report["max_off_plane_mm"] <= 0.2
+    for name, j in report["joints"].items():
+        assert j["peak"] <= 1.02 * j["limit"], name
+    # Both strokes were drawn pen-down, for about as long as their length at no more than the pen speed allows.
+    assert report["stroke_time_s"][":0"] >= 0.04 / 0.1
+    assert report["stroke_time_s"][":1"] >= np.pi * 0.02 / 0.1
