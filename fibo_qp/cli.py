@@ -144,6 +144,10 @@ def cmd_draw(args: argparse.Namespace) -> int:
         return _fail(f"--video-speed {args.video_speed}: must be a number > 0")
     overrides = _overrides(args)
     drawing.check_writable(args.out)
+    if args.viewer:
+        from fibo_qp.viewer import check_display
+
+        check_display()
     if args.video:
         from fibo_qp.video import choose_gl_backend
 

@@ -12,17 +12,25 @@ from fibo_qp.robot import Robot
 from fibo_qp.trace_io import Trace
 
 
-def replay(robot: Robot, trace: Trace) -> None:
-    """Show the trace's joint motion at real speed in the passive viewer until the window is closed.
+def check_display() -> None:
+    """Fail early, before anything is simulated, when ``--viewer`` cannot open a window.
 
     Raises:
         FiboQPError: There is no display (no ``DISPLAY`` or ``WAYLAND_DISPLAY``).
     """
     if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
         raise FiboQPError(
-            "--viewer needs a display (DISPLAY is not set); the drawing's files were written - use --video for a "
-            "video instead"
+            "--viewer needs a display, and DISPLAY is not set: run it on a desktop, or use --video to get a video"
         )
+
+
+def replay(robot: Robot, trace: Trace) -> None:
+    """Show the trace's joint motion at real speed in the passive viewer until the window is closed.
+
+    Raises:
+        FiboQPError: There is no display (no ``DISPLAY`` or ``WAYLAND_DISPLAY``).
+    """
+    check_display()
     import mujoco
     import mujoco.viewer
 
