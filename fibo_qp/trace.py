@@ -77,23 +77,7 @@ class TraceRecorder:
 
     def finish(self) -> Trace:
         """The recorded rows as a :class:`~fibo_qp.trace_io.Trace`."""
-        num, n = self._num[: self._rows], self._n
-        block = num[:, 3 : 3 + 5 * n].reshape(-1, 5, n)
-        return Trace(
-            t=num[:, 0].copy(),
-            state=np.array(self._state, dtype=str),
-            letter=np.array(self._letter, dtype=str),
-            stroke=num[:, 1].astype(int),
-            pen_down=num[:, 2] != 0,
-            q=block[:, 0].copy(),
-            dq=block[:, 1].copy(),
-            dq_cmd=block[:, 2].copy(),
-            q_ref=block[:, 3].copy(),
-            dq_ref=block[:, 4].copy(),
-            p=num[:, -6:-3].copy(),
-            p_ref=num[:, -3:].copy(),
-            joint_names=self.joint_names,
-        )
+        return Trace.from_columns(self._num[: self._rows], self._state, self._letter, self.joint_names)
 
 
 def write_trace_csv(trace: Trace, path: Path) -> None:

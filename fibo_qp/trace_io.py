@@ -65,6 +65,28 @@ class Trace:
     p_ref: np.ndarray
     joint_names: list[str]
 
+    @classmethod
+    def from_columns(cls, num: np.ndarray, state: list[str], letter: list[str], joint_names: list[str]) -> Trace:
+        """A trace from its numeric columns (T, 9 + 5n) — t, stroke, pen_down, q, dq, dq_cmd, q_ref, dq_ref (n each),
+        p, p_ref (3 each) — and its state and letter strings."""
+        n = len(joint_names)
+        block = num[:, 3 : 3 + 5 * n].reshape(-1, 5, n)
+        return cls(
+            t=num[:, 0].copy(),
+            state=np.array(state, dtype=str),
+            letter=np.array(letter, dtype=str),
+            stroke=num[:, 1].astype(int),
+            pen_down=num[:, 2] != 0,
+            q=block[:, 0].copy(),
+            dq=block[:, 1].copy(),
+            dq_cmd=block[:, 2].copy(),
+            q_ref=block[:, 3].copy(),
+            dq_ref=block[:, 4].copy(),
+            p=num[:, -6:-3].copy(),
+            p_ref=num[:, -3:].copy(),
+            joint_names=list(joint_names),
+        )
+
     @property
     def duration(self) -> float:
         """Time from the first tick to the last [s]."""
@@ -154,22 +176,7 @@ def read_trace(path: str | Path) -> Trace:
         num = np.array([cols[0], *cols[3:]], dtype=float).T  # t, stroke, pen_down, joints..., p, p_ref
     except ValueError as exc:
         raise TraceFormatError(f"{path}: {exc}") from None
-    block = num[:, 3 : 3 + 5 * n].reshape(len(body), 5, n)
-    return Trace(
-        t=num[:, 0],
-        state=np.array(cols[1], dtype=str),
-        letter=np.array(cols[2], dtype=str),
-        stroke=num[:, 1].astype(int),
-        pen_down=num[:, 2] != 0,
-        q=block[:, 0].copy(),
-        dq=block[:, 1].copy(),
-        dq_cmd=block[:, 2].copy(),
-        q_ref=block[:, 3].copy(),
-        dq_ref=block[:, 4].copy(),
-        p=num[:, -6:-3].copy(),
-        p_ref=num[:, -3:].copy(),
-        joint_names=names,
-    )
+    return Trace.from_columns(num, list(cols[1]), list(cols[2]), names)
 
 
 def read_strokes(path: str | Path) -> Strokes:
