@@ -31,7 +31,8 @@ ik:
   velocity_limit_scale: 1.0  # QP joint-velocity limit as a fraction of the robot's limit
 
 trajectory:
-  pen_speed: 0.1           # pen speed limit [m/s]
+  pen_speed: 0.1           # pen speed limit [m/s] while drawing, lowering and raising
+  travel_speed: 0.2        # pen speed limit [m/s] on pen-up moves across the canvas (travel, home)
   pen_acceleration: 1.0    # pen acceleration limit [m/s²]
   pen_jerk: 30.0           # pen jerk limit [m/s³]
   joint_limit_margin: 0.9  # fraction of each joint's velocity and acceleration limit that timing may use

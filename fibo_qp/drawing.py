@@ -7,6 +7,7 @@ and moves them in only when all are written, so that a failure never leaves half
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import shutil
@@ -82,6 +83,13 @@ class Job:
         }
 
 
+def timing_settings(config: dict[str, Any]) -> tuple[TimingSettings, float]:
+    """The timing settings of the config's ``trajectory`` section, and its travel speed [m/s]."""
+    section = config["trajectory"]
+    names = [f.name for f in dataclasses.fields(TimingSettings)]
+    return TimingSettings(**{k: section[k] for k in names}), float(section["travel_speed"])
+
+
 def prepare(
     text: str,
     config_path: Path | None = None,
@@ -101,8 +109,7 @@ def prepare(
     p_home = ForwardKinematics(robot).position(robot.q_home)
     moves = build_plan(strokes, canvas.normal, canvas.lift, p_home, proximity_guard=None)
     kin = AnalyticKinematics(robot, branch=config["ik"]["branch"])
-    timing = TimingSettings.from_mapping(config["trajectory"])
-    timed = time_plan(moves, kin.ipk, kin.jacobian, robot, timing)
+    timed = time_plan(moves, kin.ipk, kin.jacobian, robot, *timing_settings(config))
     Faults.from_mapping(config["faults"]).check(
         robot.joint_names, config["ik"]["backend"], str(config_path or "config")
     )
@@ -139,7 +146,7 @@ def prepare_segments(
     p_home = ForwardKinematics(robot).position(robot.q_home)
     moves = build_plan(world, canvas.normal, canvas.lift, p_home, proximity_guard=None)
     kin = AnalyticKinematics(robot, branch=config["ik"]["branch"])
-    timed = time_plan(moves, kin.ipk, kin.jacobian, robot, TimingSettings.from_mapping(config["trajectory"]))
+    timed = time_plan(moves, kin.ipk, kin.jacobian, robot, *timing_settings(config))
     return Job(text, config, robot, canvas, world, timed, config["ik"]["backend"])
 
 
@@ -161,7 +168,7 @@ def prepare_plan(
     p_home = ForwardKinematics(robot).position(robot.q_home)
     text, moves = read_plan(plan_path, p_home)
     kin = AnalyticKinematics(robot, branch=config["ik"]["branch"])
-    timed = time_plan(moves, kin.ipk, kin.jacobian, robot, TimingSettings.from_mapping(config["trajectory"]))
+    timed = time_plan(moves, kin.ipk, kin.jacobian, robot, *timing_settings(config))
     Faults.from_mapping(config["faults"]).check(
         robot.joint_names, config["ik"]["backend"], str(config_path or "config")
     )

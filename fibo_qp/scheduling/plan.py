@@ -17,6 +17,7 @@ once the move has left it.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -173,8 +174,12 @@ def time_plan(
     jacobian: Callable[[np.ndarray], np.ndarray],
     robot: Robot,
     settings: TimingSettings,
+    travel_speed: float | None = None,
 ) -> list[TimedMove]:
     """Preflight and time every move before anything moves.
+
+    Pen-up moves across the canvas (``travel`` and ``home``) may use their own pen speed limit ``travel_speed``
+    [m/s]; the pen-down, lower and raise moves keep ``settings.pen_speed``.
 
     Each move's path is sampled on a fine grid (:func:`fibo_qp.timing.path_grid`), mapped to joint space (which
     checks every sample reachable) and checked inside the joint ranges; its α(t) is the fastest that keeps every
@@ -186,9 +191,11 @@ def time_plan(
             letter, the stroke, the point and by how much.
     """
     timed: list[TimedMove] = []
+    fast = settings if travel_speed is None else dataclasses.replace(settings, pen_speed=travel_speed)
     for move in moves:
+        move_settings = fast if move.kind in ("travel", "home") else settings
         try:
-            samples = sample_joint_path(move.segment, ipk, jacobian, path_grid(move.segment, settings))
+            samples = sample_joint_path(move.segment, ipk, jacobian, path_grid(move.segment, move_settings))
         except ReachabilityError as exc:
             raise ReachabilityError(
                 f"{_describe(move)} is out of reach: {exc}; move the canvas closer (canvas.origin) or make the "
@@ -210,7 +217,7 @@ def time_plan(
                 f"[{robot.q_lower[j]:.3f}, {robot.q_upper[j]:.3f}] rad by {worst[k, j]:.3f} rad"
             )
         try:
-            motion = time_samples(move.segment, samples, robot, settings, move.requested_duration)
+            motion = time_samples(move.segment, samples, robot, move_settings, move.requested_duration)
         except FiboQPError as exc:
             raise ReachabilityError(f"{_describe(move)}: cannot be timed: {exc}") from None
         timed.append(TimedMove(move, motion, q[0], q[-1]))
