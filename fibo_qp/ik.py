@@ -9,7 +9,9 @@ solves, over the joint displacement Δq [rad]::
 
 with e = current − target for each task (mink's convention): the pen ``FrameTask`` toward p_r(t + dt) (the
 look-ahead carries the feed-forward), a small ``PostureTask`` toward home and, once :meth:`set_plane` is called,
-the :class:`~fibo_qp.tasks.PlaneTask`. It returns q̇_r = Δq / dt and advances q_r += Δq.
+the :class:`~fibo_qp.tasks.PlaneTask` and, when ``axis_cost`` > 0, mink's ``AxisAlignTask`` that turns the pen's
+axis (the ``pen_tip`` site's z axis, :data:`PEN_AXIS`) along −n, into the canvas, leaving the roll about it free.
+It returns q̇_r = Δq / dt and advances q_r += Δq.
 
 The tasks and limits are mink objects and stay the source of errors, Jacobians and bounds, but the QP is assembled
 into preallocated arrays (:mod:`fibo_qp.ik_objective`, :mod:`fibo_qp.ik_limits`) and handed to the solver
@@ -38,6 +40,9 @@ from fibo_qp.tasks import PlaneTask
 #: Keys of the config's ``ik:`` section that other backends read.
 IGNORED_KEYS = ("backend", "branch")
 
+#: The pen axis in the ``pen_tip`` site's frame: its z axis, pointing out of the tip.
+PEN_AXIS = (0.0, 0.0, 1.0)
+
 
 @dataclass
 class IKSettings:
@@ -48,6 +53,9 @@ class IKSettings:
         position_cost: Pen position task cost [cost/m].
         orientation_cost: Pen orientation task cost [cost/rad] (0 for the 3-joint arm).
         plane_cost: Pen-to-canvas distance task cost [cost/m].
+        axis_cost: Pen axis task cost [cost/rad]: keeps the pen's axis along the canvas normal, into the canvas
+            (0: off, as for the 3-joint arm, which cannot orient its pen; a robot folder's config sets it). The
+            task's error a − Rᵀt has norm 2·sin(θ/2) ≈ θ at an angle θ [rad] off the normal.
         posture_cost: Posture task cost toward home [cost/rad].
         damping: Levenberg-Marquardt damping added to the QP's Hessian diagonal [cost].
         velocity_limit_scale: QP joint-velocity limit as a fraction of the robot's limit, in (0, 1].
@@ -60,13 +68,14 @@ class IKSettings:
     position_cost: float = 1.0
     orientation_cost: float = 0.0
     plane_cost: float = 1.0
+    axis_cost: float = 0.0
     posture_cost: float = 1e-3
     damping: float = 1e-6
     velocity_limit_scale: float = 1.0
 
     def __post_init__(self) -> None:
         check_solver(self.solver)
-        for name in ("position_cost", "orientation_cost", "plane_cost", "posture_cost", "damping"):
+        for name in ("position_cost", "orientation_cost", "plane_cost", "axis_cost", "posture_cost", "damping"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not value >= 0:
                 raise ConfigError(f"ik.{name}: must be a number >= 0, got {value!r}")
@@ -105,6 +114,8 @@ class QPInverseKinematics:
             attitude changes within a step).
         posture_task: ``PostureTask`` toward ``robot.q_home``.
         plane_task: The canvas plane task, used once :meth:`set_plane` is called.
+        axis_task: mink ``AxisAlignTask`` on the site's :data:`PEN_AXIS`, used when ``axis_cost`` > 0 and a
+            direction is set (:meth:`set_plane` sets −n; :meth:`set_pen_axis` any).
         limits: ``[ConfigurationLimit, VelocityLimit]``, always passed together.
         steps: QP solves (by :meth:`step` or :meth:`solve`).
         velocity_limited_steps: Solves where a joint-velocity bound was active.
@@ -128,10 +139,14 @@ class QPInverseKinematics:
         self.posture_task.set_target(home)
         self.plane_task = PlaneTask(PEN_SITE, "site", cost=settings.plane_cost)
         self._plane_on = False
+        self.axis_task = mink.AxisAlignTask(PEN_SITE, "site", axis=PEN_AXIS, cost=settings.axis_cost)
+        self._axis_on = False
         self._held_quat: np.ndarray | None = None
         self.bounds = BoxLimits.for_robot(robot, settings.velocity_limit_scale)
         self.limits: list[mink.Limit] = [self.bounds.range_limit, self.bounds.velocity_limit]
-        self.objective = Objective(model, self.pen_task, self.posture_task, self.plane_task, robot.pen_site_id)
+        self.objective = Objective(
+            model, self.pen_task, self.posture_task, self.plane_task, robot.pen_site_id, self.axis_task
+        )
         self._qp = BoxQP(model.nv, settings.solver)
         self.steps = 0
         self.velocity_limited_steps = 0
@@ -167,23 +182,49 @@ class QPInverseKinematics:
 
     @property
     def tasks(self) -> list[mink.Task]:
-        """The tasks of the QP: pen, posture and, when a plane is set, the plane task."""
+        """The tasks of the QP: pen, posture and, when on, the plane and the pen axis tasks."""
         tasks: list[mink.Task] = [self.pen_task, self.posture_task]
-        return [*tasks, self.plane_task] if self._plane_on else tasks
+        if self._plane_on:
+            tasks.append(self.plane_task)
+        if self._axis_on:
+            tasks.append(self.axis_task)
+        return tasks
+
+    @property
+    def axis_on(self) -> bool:
+        """Whether the pen axis task is in the QP (``axis_cost`` > 0 and a direction set)."""
+        return self._axis_on
 
     def set_plane(self, point: npt.ArrayLike, normal: npt.ArrayLike) -> None:
         """Turn the plane task on, for the canvas plane through ``point`` [m, world] with normal ``normal``.
 
         Each step the plane task's target distance is the reference's own, n·(p_r(t + dt) − point): it adds
         weight ``plane_cost`` [cost/m] along the normal, which keeps the pen on the plane when the in-plane
-        target cannot be met within the limits.
+        target cannot be met within the limits. It also aims the pen axis task at −n (into the canvas): the
+        task is in the QP when ``axis_cost`` > 0.
         """
         self.plane_task.set_plane(point, normal)
         self._plane_on = True
+        assert self.plane_task.normal is not None
+        self.set_pen_axis(-self.plane_task.normal)
 
     def clear_plane(self) -> None:
-        """Turn the plane task off."""
+        """Turn the plane task off (the pen axis task keeps its direction)."""
         self._plane_on = False
+
+    def set_pen_axis(self, direction: npt.ArrayLike | None) -> None:
+        """Aim the pen axis (:data:`PEN_AXIS` of the site) along ``direction`` (world, shape (3,), any length).
+
+        The axis task is in the QP when ``axis_cost`` > 0; None takes it out.
+
+        Raises:
+            mink.exceptions.InvalidTarget: ``direction`` has another shape, or is zero.
+        """
+        if direction is None:
+            self._axis_on = False
+            return
+        self.axis_task.set_target(np.asarray(direction, dtype=float))
+        self._axis_on = bool(self.axis_task.cost[0] > 0.0)
 
     def hold_attitude(self, rotation: npt.ArrayLike | None) -> None:
         """Give the pen task a fixed attitude target (a world rotation matrix, shape (3, 3)).
@@ -253,11 +294,8 @@ class QPInverseKinematics:
 
     def _solve(self, dt: float) -> np.ndarray:
         """Δq [rad], shape (nv,), in the QP's own buffer."""
-        cfg, qp, damping = self.configuration, self._qp, self.settings.damping
-        if self.objective.applies(self._held_quat is not None):
-            self.objective.assemble_pen(cfg, self._plane_on, damping, qp)
-        else:
-            self.objective.assemble(cfg, self.tasks, damping, qp)
+        cfg, qp = self.configuration, self._qp
+        self._assemble()
         self.bounds.update(cfg.data.qpos, dt, cfg, qp.lb, qp.ub)
         if not qp.solve():
             raise self._failure(qp.status)
@@ -265,6 +303,35 @@ class QPInverseKinematics:
         self.steps += 1
         self.velocity_limited_steps += vel
         self.range_limited_steps += rng
+        return qp.x
+
+    def _assemble(self) -> None:
+        """H and f of the QP at the current q_r and targets, by the fast path when it applies."""
+        cfg, qp, damping = self.configuration, self._qp, self.settings.damping
+        if self.objective.applies(self._held_quat is not None):
+            self.objective.assemble_pen(cfg, self._plane_on, damping, qp, self._axis_on)
+        else:
+            self.objective.assemble(cfg, self.tasks, damping, qp)
+
+    def converge_step(self, p: np.ndarray) -> np.ndarray:
+        """One step of the same QP toward the pen target ``p`` [m, world], with the joint ranges but no velocity
+        limit, applied to q_r: a Gauss-Newton step on the tasks' weighted errors (for planning, see
+        :class:`~fibo_qp.kinematics.numeric.NumericIK`).
+
+        Returns:
+            The step Δq [rad], shape (nv,), in MuJoCo's dof order (the QP's buffer: copy it to keep it).
+
+        Raises:
+            IKError: The QP is infeasible or the solver failed (q_r is left unchanged).
+        """
+        cfg, qp = self.configuration, self._qp
+        self.set_target(p)
+        self._assemble()
+        self.bounds.range_box(cfg.data.qpos, qp.lb, qp.ub)
+        if not qp.solve():
+            raise self._failure(qp.status)
+        cfg.data.qpos += qp.x  # hinge and slide joints: qpos and dof addresses coincide
+        cfg.update()
         return qp.x
 
     def _failure(self, status: str) -> IKError:

@@ -132,6 +132,18 @@ class BoxLimits:
             ub_list, lb_list = ub.tolist(), lb.tolist()
         self._ub, self._lb = ub_list, lb_list
 
+    def range_box(self, q: np.ndarray, lb: np.ndarray, ub: np.ndarray) -> None:
+        """Write the range box alone at ``q`` [rad] (qpos, shape (nq,)) into ``lb`` and ``ub`` (no velocity limit).
+
+        For steps that are not taken in one control period (planning, :meth:`~fibo_qp.ik.QPInverseKinematics.
+        converge_step`); unlimited joints get no bound. :meth:`active` then refers to the last :meth:`update`.
+        """
+        ub[:] = INF
+        lb[:] = -INF
+        gq = self._gain * q[self._range_dofs]
+        ub[self._range_dofs] = np.array(self._g_upper) - gq
+        lb[self._range_dofs] = np.array(self._g_lower) - gq
+
     def active(self, dq: np.ndarray) -> tuple[bool, bool]:
         """Whether a velocity bound and whether a range bound is active at the step ``dq`` [rad].
 

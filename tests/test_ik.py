@@ -285,6 +285,10 @@ def test_bounds_with_an_unlimited_joint(lab_arm: Robot) -> None:
         h = np.hstack([lim.compute_qp_inequalities(configuration, DT).h for lim in (range_limit, velocity_limit)])
         assert_same_box(G, h, lb, ub)
         assert ub[0] == INF and lb[0] == -INF
+        # The range box alone (planning steps): the range limit's own rows.
+        bounds.range_box(q, lb, ub)
+        limit = range_limit.compute_qp_inequalities(configuration, DT)
+        assert_same_box(limit.G, limit.h, lb, ub)
 
 
 @pytest.mark.parametrize("solver", [s for s in installed_solvers() if s != "daqp"])
@@ -375,8 +379,8 @@ def test_unknown_solver_is_a_config_error() -> None:
         ({"velocity_limit_scale": 0}, "ik.velocity_limit_scale: must be a number in (0, 1], got 0"),
         (
             {"gain": 1.0},
-            "ik.gain: unknown key; allowed keys: backend, branch, damping, orientation_cost, plane_cost, "
-            "position_cost, posture_cost, solver, velocity_limit_scale",
+            "ik.gain: unknown key; allowed keys: axis_cost, backend, branch, damping, orientation_cost, "
+            "plane_cost, position_cost, posture_cost, solver, velocity_limit_scale",
         ),
     ],
 )
