@@ -25,6 +25,7 @@ ik:
   branch: up               # analytic IK elbow branch: up | down
   position_cost: 1.0       # pen position task cost [cost/m]
   orientation_cost: 0.0    # pen orientation task cost [cost/rad] (0 for the 3-joint arm)
+  axis_cost: 0.0           # pen axis task cost [cost/rad]: keeps the pen's axis (pen_tip's z) along the canvas normal, into it; 0 = off (a robot folder's config.yaml sets it)
   plane_cost: 100.0        # pen-to-canvas distance task cost [cost/m]: keeps the pen on the plane first when the QP cannot meet the whole target
   posture_cost: 0.001      # posture task toward home [cost/rad]
   damping: 1.0e-6          # Levenberg-Marquardt damping of the QP [cost]
@@ -49,6 +50,7 @@ report:
   max_off_plane_mm: 0.2    # pen-down distance-from-plane budget [mm]
   velocity_tolerance: 1.02 # allowed peak measured |dq| as a multiple of each joint's velocity limit
   clearance_tolerance_mm: 0.2  # how far below `lift` the pen may dip while travelling [mm]
+  max_pen_axis_error_deg: 2.0  # pen-down angle budget between the pen axis and the canvas normal [deg] (when ik.axis_cost > 0)
 
 faults:                    # injected faults, to test robustness (all off by default; fibo_qp/faults.py)
   push_force: [0.0, 0.0, 0.0]  # external force on the pen's link during the push [N, world]

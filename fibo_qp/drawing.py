@@ -21,7 +21,7 @@ import numpy as np
 
 from fibo_qp.canvas import Canvas
 from fibo_qp.config import load_config
-from fibo_qp.errors import ConfigError
+from fibo_qp.errors import ConfigError, ModelError
 from fibo_qp.faults import Faults, push_recovery
 from fibo_qp.kinematics.analytic import AnalyticKinematics
 from fibo_qp.kinematics.forward import ForwardKinematics
@@ -30,7 +30,7 @@ from fibo_qp.path import Segment
 from fibo_qp.report import ReportLimits, build_report
 from fibo_qp.robot import Robot
 from fibo_qp.scheduling.letters import LETTERS_DIR, WorldStroke, layout, load_glyphs, stroke_points
-from fibo_qp.scheduling.plan import TimedMove, build_plan, time_plan
+from fibo_qp.scheduling.plan import Sampler, TimedMove, analytic_sampler, build_plan, time_plan
 from fibo_qp.scheduling.proximity import ProximityDetector
 from fibo_qp.sim import SimResult, SimSettings, Simulation
 from fibo_qp.timing import TimingSettings
@@ -50,6 +50,7 @@ class Job:
         strokes: The strokes laid out on the canvas (world coordinates).
         moves: The timed plan.
         ik_name: ``"qp"`` or ``"analytic"``.
+        q_start: The configuration the drawing starts (and the plan was seeded) from [rad].
     """
 
     text: str
@@ -59,6 +60,7 @@ class Job:
     strokes: list[Any]
     moves: list[TimedMove]
     ik_name: str
+    q_start: np.ndarray
 
     def strokes_doc(self) -> dict[str, Any]:
         """The ``strokes.json`` content (CONTRACT.md)."""
@@ -90,6 +92,30 @@ def timing_settings(config: dict[str, Any]) -> tuple[TimingSettings, float]:
     return TimingSettings(**{k: section[k] for k in names}), float(section["travel_speed"])
 
 
+def planner(config: dict[str, Any], robot: Robot, canvas: Canvas) -> tuple[Sampler, np.ndarray]:
+    """How to map the plan to joint space, and the configuration the drawing starts from.
+
+    The lab arm uses its closed form; any other arm (the analytic backend refuses it) converges the QP itself
+    (:class:`~fibo_qp.kinematics.numeric.NumericIK`). An arm that keeps its pen along the canvas normal
+    (``ik.axis_cost`` > 0) starts from home with its pen turned along the normal, at home's pen position.
+    """
+    try:
+        kin = AnalyticKinematics(robot, branch=config["ik"]["branch"])
+    except ModelError:
+        if config["ik"]["backend"] == "analytic":
+            raise
+    else:
+        return analytic_sampler(kin), robot.q_home.copy()
+    from fibo_qp.ik import IKSettings
+    from fibo_qp.kinematics.numeric import NumericIK
+
+    nik = NumericIK(robot, IKSettings.from_mapping(config["ik"]), canvas.normal, canvas.origin)
+    q_start = robot.q_home.copy()
+    if config["ik"]["axis_cost"] > 0:
+        q_start = nik.solve(ForwardKinematics(robot).position(robot.q_home), robot.q_home)
+    return nik.sample_joint_path, q_start
+
+
 def prepare(
     text: str,
     config_path: Path | None = None,
@@ -108,12 +134,12 @@ def prepare(
     strokes = layout(text, glyphs, canvas)
     p_home = ForwardKinematics(robot).position(robot.q_home)
     moves = build_plan(strokes, canvas.normal, canvas.lift, p_home, proximity_guard=None)
-    kin = AnalyticKinematics(robot, branch=config["ik"]["branch"])
-    timed = time_plan(moves, kin.ipk, kin.jacobian, robot, *timing_settings(config))
+    sampler, q_start = planner(config, robot, canvas)
+    timed = time_plan(moves, sampler, robot, *timing_settings(config), q_start=q_start)
     Faults.from_mapping(config["faults"]).check(
         robot.joint_names, config["ik"]["backend"], str(config_path or "config")
     )
-    return Job(text, config, robot, canvas, strokes, timed, config["ik"]["backend"])
+    return Job(text, config, robot, canvas, strokes, timed, config["ik"]["backend"], q_start)
 
 
 def prepare_segments(
@@ -145,9 +171,9 @@ def prepare_segments(
             raise ConfigError(f"stroke {ws.stroke} is {off * 1e3:.3f} mm off the canvas plane; strokes lie on it")
     p_home = ForwardKinematics(robot).position(robot.q_home)
     moves = build_plan(world, canvas.normal, canvas.lift, p_home, proximity_guard=None)
-    kin = AnalyticKinematics(robot, branch=config["ik"]["branch"])
-    timed = time_plan(moves, kin.ipk, kin.jacobian, robot, *timing_settings(config))
-    return Job(text, config, robot, canvas, world, timed, config["ik"]["backend"])
+    sampler, q_start = planner(config, robot, canvas)
+    timed = time_plan(moves, sampler, robot, *timing_settings(config), q_start=q_start)
+    return Job(text, config, robot, canvas, world, timed, config["ik"]["backend"], q_start)
 
 
 def prepare_plan(
@@ -167,12 +193,12 @@ def prepare_plan(
     canvas = Canvas.from_config(config["canvas"], str(config_path or "config"))
     p_home = ForwardKinematics(robot).position(robot.q_home)
     text, moves = read_plan(plan_path, p_home)
-    kin = AnalyticKinematics(robot, branch=config["ik"]["branch"])
-    timed = time_plan(moves, kin.ipk, kin.jacobian, robot, *timing_settings(config))
+    sampler, q_start = planner(config, robot, canvas)
+    timed = time_plan(moves, sampler, robot, *timing_settings(config), q_start=q_start)
     Faults.from_mapping(config["faults"]).check(
         robot.joint_names, config["ik"]["backend"], str(config_path or "config")
     )
-    return Job(text, config, robot, canvas, strokes_of(moves), timed, config["ik"]["backend"])
+    return Job(text, config, robot, canvas, strokes_of(moves), timed, config["ik"]["backend"], q_start)
 
 
 def make_ik(job: Job) -> InverseBackend:
@@ -216,6 +242,7 @@ def run(job: Job, progress: Callable[[float], None] | None = None) -> SimResult:
         canvas=job.canvas,
         canvas_extent=text_extent(job),
         faults=faults,
+        q_start=job.q_start,
     )
     return sim.run(progress)
 
@@ -262,6 +289,18 @@ def report_for(job: Job, result: SimResult, strokes_doc: dict[str, Any]) -> dict
         lengthened=lengthened,
         limits=ReportLimits(**job.config["report"]),
     )
+    report["max_pen_axis_error_deg"] = None
+    if job.config["ik"]["axis_cost"] > 0:
+        from fibo_qp.kinematics.numeric import pen_axis_errors
+
+        down = result.trace.state == "DRAW"
+        axis = pen_axis_errors(job.robot, result.trace.q[down], job.canvas.normal)
+        worst = float(axis.max()) if len(axis) else 0.0
+        report["max_pen_axis_error_deg"] = worst
+        budget = job.config["report"]["max_pen_axis_error_deg"]
+        if worst > budget:
+            report["violations"].append(f"pen axis {worst:.2f} deg off the canvas normal, over {budget:g} deg")
+            report["ok"] = False
     faults = Faults.from_mapping(job.config["faults"])
     report["faults"] = {k: v for k, v in job.config["faults"].items() if getattr(Faults(), k) != v}
     if faults.push_active:

@@ -37,12 +37,14 @@ class ReportLimits:
         max_off_plane_mm: Pen-down off-plane budget [mm].
         velocity_tolerance: Allowed peak |q̇| as a multiple of the velocity limit.
         clearance_tolerance_mm: How far below ``lift`` the pen may dip while travelling [mm].
+        max_pen_axis_error_deg: Pen-down budget of the angle between the pen axis and the normal [deg].
     """
 
     max_path_error_mm: float = 0.3
     max_off_plane_mm: float = 0.2
     velocity_tolerance: float = 1.02
     clearance_tolerance_mm: float = 0.2
+    max_pen_axis_error_deg: float = 2.0
 
 
 def point_to_polyline(points: np.ndarray, polyline: np.ndarray) -> np.ndarray:

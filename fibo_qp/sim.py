@@ -128,6 +128,7 @@ class Simulation:
         canvas: Where the canvas plate is shown (optional).
         canvas_extent: The text's bounding box on the canvas (see :func:`place_canvas`).
         faults: Faults to inject (none by default).
+        q_start: The configuration the arm starts from [rad] (default: the ``home`` keyframe).
     """
 
     def __init__(
@@ -141,6 +142,7 @@ class Simulation:
         canvas: Canvas | None = None,
         canvas_extent: np.ndarray | None = None,
         faults: Faults | None = None,
+        q_start: np.ndarray | None = None,
     ):
         self.robot = robot
         self.moves = moves
@@ -153,6 +155,8 @@ class Simulation:
         self.data = mujoco.MjData(self.model)
         key = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_KEY, "home")
         mujoco.mj_resetDataKeyframe(self.model, self.data, key)
+        self.q_start = robot.q_home.copy() if q_start is None else np.array(q_start, dtype=float)
+        self.data.qpos[robot.qpos_adr] = self.q_start
         if canvas is not None and canvas_extent is not None:
             place_canvas(self.model, self.data, canvas, canvas_extent)
         self.fk = ForwardKinematics(robot)
@@ -207,13 +211,13 @@ class Simulation:
 
         move: Any = None  # the move being executed
         move_index, t_move = -1, 0.0  # its index in the plan, and when it started [s]
-        ref = TaskState(p=self.fk.position(self.robot.q_home), dp=np.zeros(3))
+        ref = TaskState(p=self.fk.position(self.q_start), dp=np.zeros(3))
         ref_next = ref
         cached_move: Any = None  # the move whose look-ahead ``ref_next`` was, and for which time since its start
         cached_tau = -1.0
-        point = JointTrajectoryPoint(q=self.robot.q_home.copy(), dq=np.zeros(n))
+        point = JointTrajectoryPoint(q=self.q_start.copy(), dq=np.zeros(n))
         sent = np.zeros(n)  # the velocity command in force (the last one sent) [rad/s]
-        self.ik.reset(self.robot.q_home.copy())
+        self.ik.reset(self.q_start.copy())
 
         def apply(out: SchedulerOutput, t: float) -> None:
             nonlocal move, move_index, t_move

@@ -60,7 +60,7 @@ def print_report(report: dict[str, Any], out_dir: Path, console: Console | None 
     budgets = report["budgets"]
     joints = Table(title=f"Limit report: {report['text']!r} with {report['ik']} IK", title_justify="left")
     for col in ("joint", "peak |dq| [rad/s]", "limit [rad/s]", "peak/limit", "at limit [%]", "clipped ticks"):
-        joints.add_column(escape(col), justify="right" if col != "joint" else "left")
+        joints.add_column(escape(col), justify="right" if col != "joint" else "left", no_wrap=col == "joint")
     for name, j in report["joints"].items():
         style = bad if j["peak_ratio"] > budgets["velocity_tolerance"] else ""
         joints.add_row(
@@ -85,6 +85,11 @@ def print_report(report: dict[str, Any], out_dir: Path, console: Console | None 
     for label, value, budget in rows:
         style = bad if budget is not None and value > budget else ""
         pen.add_row(escape(label), f"{style}{value:.3f}", "" if budget is None else f"<= {budget:g}")
+    if report.get("max_pen_axis_error_deg") is not None:
+        axis, axis_budget = report["max_pen_axis_error_deg"], budgets["max_pen_axis_error_deg"]
+        pen.add_row(
+            escape("max pen axis error [deg]"), f"{bad if axis > axis_budget else ''}{axis:.3f}", f"<= {axis_budget:g}"
+        )
     pen.add_row(escape("duration [s]"), f"{report['duration_s']:.2f}", "")
     pen.add_row(escape("  pen down / travel [s]"), f"{report['pen_down_s']:.2f} / {report['travel_s']:.2f}", "")
     pen.add_row("real-time factor", f"{report['real_time_factor']:.1f}x", "")

@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from fibo_qp.canvas import Canvas
 from fibo_qp.cli import main
 from fibo_qp.kinematics import ForwardKinematics
+from fibo_qp.report import path_errors
 from fibo_qp.robot import Robot
 from fibo_qp.trace_io import read_trace
 
@@ -55,19 +58,25 @@ def test_push_mid_stroke_deviation_recovery_and_no_skipped_strokes(tmp_path: Pat
     assert draw_runs(out) == draw_runs(out0)  # every stroke once, in order: none skipped, none redrawn
 
 
-def test_joint_noise_path_error_from_the_true_pen(tmp_path: Path, nominal: tuple[dict, Path], lab_arm: Robot) -> None:
-    report0, _ = nominal
+def test_joint_noise_path_error_from_the_true_pen(tmp_path: Path, lab_arm: Robot) -> None:
     sigma = 2e-4  # [rad]
-    _, report, out = draw(
-        tmp_path, "noise", f"  joint_noise: {sigma}\n  noise_seed: 3\n", "--ik", "analytic", text="FI"
-    )
+    faults = f"  joint_noise: {sigma}\n  noise_seed: 3\n"
+    _, report, out = draw(tmp_path, "noise", faults, "--ik", "analytic", text="FI")
+    assert report["final_state"] == "DONE"
     tr = read_trace(out / "trace.csv")
+    doc = json.loads((out / "strokes.json").read_text())
+    canvas = Canvas.from_config(doc["canvas"], "strokes.json")
     fk = ForwardKinematics(lab_arm)
     # The trace's q is what the noisy sensors said; its p is the true pen: they disagree by the noise.
-    gap = np.array([np.linalg.norm(fk.position(q) - p) for q, p in zip(tr.q[::25], tr.p[::25], strict=True)])
+    p_sensed = np.array([fk.position(q) for q in tr.q])
+    gap = np.linalg.norm(p_sensed - tr.p, axis=1)
     assert 1e-5 < np.median(gap) < 1e-4  # [m]: about σ times the arm's lever (0.1–0.2 m)
-    assert report["max_path_error_mm"] > report0["max_path_error_mm"]  # noise shows in the true pen's error
-    assert report["final_state"] == "DONE"
+    # The report's path error is the true pen's, not what the sensors would make of it (which is larger).
+    true_err = path_errors(tr, doc["strokes"], canvas)
+    sensed = dataclasses.replace(tr, p=p_sensed)
+    sensed_err = path_errors(sensed, doc["strokes"], canvas)
+    assert report["max_path_error_mm"] == pytest.approx(true_err.max() * 1e3)
+    assert sensed_err.max() > 1.5 * true_err.max()
 
 
 def test_weak_actuator_is_reported(tmp_path: Path) -> None:

@@ -24,10 +24,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from fibo_qp.errors import FiboQPError, ReachabilityError
+from fibo_qp.kinematics.analytic import AnalyticKinematics
 from fibo_qp.path import Arc, Line
 from fibo_qp.path_chain import TANGENT_TOLERANCE, as_path, smooth_runs, split_near_end
 from fibo_qp.robot import Robot
-from fibo_qp.timing import TimingSettings, path_grid, sample_joint_path, time_samples
+from fibo_qp.timing import JointPathSamples, TimingSettings, path_grid, sample_joint_path, time_samples
 from fibo_qp.trajectory import LinearMove, PathLike, TrajectoryError
 
 KINDS = ("travel", "lower", "draw", "raise", "home")
@@ -168,15 +169,32 @@ def _describe(move: Move) -> str:
     return f"the way {move.kind}"
 
 
+Sampler = Callable[[PathLike, np.ndarray, np.ndarray], JointPathSamples]
+"""Maps a path's samples s (k,) to joint space, from a seed configuration [rad]: ``sampler(path, s, q_seed)``."""
+
+
+def analytic_sampler(kin: AnalyticKinematics) -> Sampler:
+    """The lab arm's sampler: closed-form IPK and its Jacobian (the seed is not needed)."""
+
+    def sampler(path: PathLike, s: np.ndarray, q_seed: np.ndarray) -> JointPathSamples:
+        return sample_joint_path(path, kin.ipk, kin.jacobian, s)
+
+    return sampler
+
+
 def time_plan(
     moves: list[Move],
-    ipk: Callable[[np.ndarray], np.ndarray],
-    jacobian: Callable[[np.ndarray], np.ndarray],
+    sampler: Sampler,
     robot: Robot,
     settings: TimingSettings,
     travel_speed: float | None = None,
+    q_start: np.ndarray | None = None,
 ) -> list[TimedMove]:
     """Preflight and time every move before anything moves.
+
+    ``sampler`` maps each move's path to joint space: :func:`analytic_sampler` for the lab arm, or
+    :meth:`fibo_qp.kinematics.numeric.NumericIK.sample_joint_path` for any arm; each move is seeded with the
+    configuration the previous one ends at (the first with ``q_start``, default the robot's home).
 
     Pen-up moves across the canvas (``travel`` and ``home``) may use their own pen speed limit ``travel_speed``
     [m/s]; the pen-down, lower and raise moves keep ``settings.pen_speed``.
@@ -192,10 +210,11 @@ def time_plan(
     """
     timed: list[TimedMove] = []
     fast = settings if travel_speed is None else dataclasses.replace(settings, pen_speed=travel_speed)
+    q_seed = robot.q_home if q_start is None else np.asarray(q_start, dtype=float)
     for move in moves:
         move_settings = fast if move.kind in ("travel", "home") else settings
         try:
-            samples = sample_joint_path(move.segment, ipk, jacobian, path_grid(move.segment, move_settings))
+            samples = sampler(move.segment, path_grid(move.segment, move_settings), q_seed)
         except ReachabilityError as exc:
             raise ReachabilityError(
                 f"{_describe(move)} is out of reach: {exc}; move the canvas closer (canvas.origin) or make the "
@@ -221,4 +240,5 @@ def time_plan(
         except FiboQPError as exc:
             raise ReachabilityError(f"{_describe(move)}: cannot be timed: {exc}") from None
         timed.append(TimedMove(move, motion, q[0], q[-1]))
+        q_seed = q[-1]
     return timed
