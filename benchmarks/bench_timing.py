@@ -12,23 +12,31 @@ Three bounds per piece:
 - ``bound_pen``: the full joint limits plus the pen speed limit (``trajectory.pen_speed``), as our timing has it.
 
 "ours" is the planned pen-down time: the sum of the durations of the plan's ``draw`` moves (``fibo_qp.drawing.
-prepare``), per letter and in total; "ours, loops whole" the same with closed loops drawn as one move
-(``build_plan(..., proximity_guard=None)``), which the current proximity detector does not allow (plan.py).
-Ratios: ours / bound, and ours / (bound / margin), the second a rough allowance for the margin (exact for
-velocity-bound stretches, generous to us for acceleration-bound ones, whose time grows only as 1/√margin);
-ours / bound_margin is the exact like-for-like figure.
+prepare``, closed loops such as "O" drawn as one move), per letter and in total. Ratios: ours / bound, and ours /
+(bound / margin), the second a rough allowance for the margin
+(exact for velocity-bound stretches, generous to us for acceleration-bound ones, whose time grows only as
+1/√margin); ours / bound_margin is the exact like-for-like figure. "Ruckig pieces" counts the pieces of the chained
+α(t) profiles of the letter's draw moves (:class:`fibo_qp.path_profile.ChainedRuckigProfile`); the per-tick cost of
+the generator (``profile.at`` and ``LinearMove.reference``, median over every draw move) is printed below the table.
 
 Run ``python benchmarks/bench_timing.py [TEXT]``; :func:`run` returns the same figures as a dict.
 
-Measured on FIBO with the default limits (ours / TOPP-RA, total): 1.436 with one Ruckig profile per segment under
-uniform α limits (F 1.224, I 1.286, B 1.510, O 1.578); 1.166 with one profile per smooth stretch timed along the
-joint path (F 1.137, I 1.151, B 1.130, O 1.257, the O cut in two for the proximity detector), 1.134 with the O whole.
+Measured on FIBO with the default limits (ours / TOPP-RA, total; the O cut in two where farthest from its end as
+the first planner had it, then whole as the plan now has it):
+
+- one Ruckig profile per segment under uniform α limits: 1.436 (F 1.224, I 1.286, B 1.510, O 1.578);
+- one smoothed time-optimal profile (moving average, cubic pieces) per smooth stretch, timed along the joint path:
+  1.166 (F 1.137, I 1.151, B 1.130, O 1.257), 1.134 with the O whole;
+- a chain of Ruckig profiles per smooth stretch, one per piece with its own limits (now): 1.191 (F 1.161, I 1.176,
+  B 1.133, O 1.316), 1.153 with the O whole (O 1.166, in 10 pieces); per tick 0.4 µs for ``profile.at``, 2.7 µs
+  for ``LinearMove.reference`` (most of it the path).
 """
 
 from __future__ import annotations
 
 import logging
 import os
+import statistics
 import sys
 import time
 from typing import Any
@@ -39,9 +47,7 @@ import numpy as np
 
 from fibo_qp.drawing import prepare
 from fibo_qp.kinematics.analytic import AnalyticKinematics
-from fibo_qp.kinematics.forward import ForwardKinematics
 from fibo_qp.path_chain import smooth_runs
-from fibo_qp.scheduling.plan import build_plan, time_plan
 from fibo_qp.timing import TimingSettings
 
 SPACING = 2.5e-4  # [m] joint-path samples and TOPP-RA grid points along a piece
@@ -98,7 +104,9 @@ def run(text: str = "FIBO", overrides: dict[str, Any] | None = None) -> dict[str
     Returns:
         ``{"skipped": reason}`` without toppra; otherwise the margin, the plan's pen-down and total durations [s],
         per-letter and total figures (``ours_s``, ``bound_s``, ``bound_margin_s``, ``bound_pen_s``, ``pieces``,
-        ``ratio``, ``ratio_margin``, ``ratio_like_for_like``), and the wall time of planning and of TOPP-RA [s].
+        ``ruckig_pieces``, ``ratio``, ``ratio_margin``, ``ratio_like_for_like``), the wall time of planning
+        and of TOPP-RA [s], and the per-call cost of
+        ``profile.at`` and ``LinearMove.reference`` [µs] (``profile_at_us``, ``reference_us``).
     """
     try:
         import toppra  # noqa: F401
@@ -126,21 +134,16 @@ def run(text: str = "FIBO", overrides: dict[str, Any] | None = None) -> dict[str
     for m in job.moves:
         if m.kind == "draw":
             letters[m.letter]["ours_s"] += m.duration
-    # The same plan with closed loops kept whole (for a proximity detector that allows it; see plan.py).
-    p_home = ForwardKinematics(job.robot).position(job.robot.q_home)
-    whole = build_plan(job.strokes, job.canvas.normal, job.canvas.lift, p_home, proximity_guard=None)
-    for m in time_plan(whole, kin.ipk, kin.jacobian, job.robot, settings):
-        if m.kind == "draw":
-            row = letters[m.letter]
-            row["ours_whole_s"] = row.get("ours_whole_s", 0.0) + m.duration
-    keys = ("ours_s", "ours_whole_s", "bound_s", "bound_margin_s", "bound_pen_s")
+            letters[m.letter]["ruckig_pieces"] = letters[m.letter].get("ruckig_pieces", 0) + _pieces(m.motion)
+    keys = ("ours_s", "bound_s", "bound_margin_s", "bound_pen_s")
     total = {k: sum(r[k] for r in letters.values()) for k in keys}
-    total["pieces"] = sum(r["pieces"] for r in letters.values())
+    for k in ("pieces", "ruckig_pieces"):
+        total[k] = sum(r.get(k, 0) for r in letters.values())
     for row in [*letters.values(), total]:
         row["ratio"] = row["ours_s"] / row["bound_s"]
         row["ratio_margin"] = row["ours_s"] / (row["bound_s"] / margin)
         row["ratio_like_for_like"] = row["ours_s"] / row["bound_margin_s"]
-        row["ratio_whole"] = row["ours_whole_s"] / row["bound_s"]
+    draws = [m.motion for m in job.moves if m.kind == "draw"]
     return {
         "text": text,
         "margin": margin,
@@ -151,7 +154,25 @@ def run(text: str = "FIBO", overrides: dict[str, Any] | None = None) -> dict[str
         "total": total,
         "plan_wall_s": plan_s,
         "topp_wall_s": topp_s,
+        "profile_at_us": statistics.median(_per_call(m.profile.at, m.duration) for m in draws) if draws else 0.0,
+        "reference_us": statistics.median(_per_call(m.reference, m.duration) for m in draws) if draws else 0.0,
     }
+
+
+def _pieces(motion: Any) -> int:
+    return len(getattr(motion.profile, "pieces", (motion.profile,)))
+
+
+def _per_call(f: Any, duration: float, calls: int = 2000, repeats: int = 3) -> float:
+    """Least mean time [µs] of ``f(t)`` over ``calls`` times spread over ``duration``, of ``repeats`` runs."""
+    ts = [duration * (i + 0.5) / calls for i in range(calls)]
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for t in ts:
+            f(t)
+        best = min(best, (time.perf_counter() - t0) / calls)
+    return best * 1e6
 
 
 def markdown(res: dict[str, Any]) -> str:
@@ -162,23 +183,26 @@ def markdown(res: dict[str, Any]) -> str:
     lines = [
         f"Pen-down time of '{res['text']}' against TOPP-RA (full joint limits; our timing uses margin {m:g}).",
         "",
-        "| letter | pieces | ours [s] | TOPP-RA [s] | ours / TOPP-RA | ours / (TOPP-RA / margin) "
-        "| TOPP-RA at margin [s] | ours / that | TOPP-RA + pen speed [s] | ours, loops whole [s] | that / TOPP-RA |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| letter | pieces | Ruckig pieces | ours [s] | TOPP-RA [s] | ours / TOPP-RA | ours / (TOPP-RA / margin) "
+        "| TOPP-RA at margin [s] | ours / that | TOPP-RA + pen speed [s] |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     rows = [*res["letters"].items(), ("**total**", res["total"])]
     for name, r in rows:
         lines.append(
-            f"| {name} | {r['pieces']} | {r['ours_s']:.3f} | {r['bound_s']:.3f} | {r['ratio']:.3f} | "
-            f"{r['ratio_margin']:.3f} | {r['bound_margin_s']:.3f} | {r['ratio_like_for_like']:.3f} | "
-            f"{r['bound_pen_s']:.3f} | {r['ours_whole_s']:.3f} | {r['ratio_whole']:.3f} |"
+            f"| {name} | {r['pieces']} | {r.get('ruckig_pieces', 0)} | {r['ours_s']:.3f} | {r['bound_s']:.3f} | "
+            f"{r['ratio']:.3f} | {r['ratio_margin']:.3f} | {r['bound_margin_s']:.3f} | "
+            f"{r['ratio_like_for_like']:.3f} | "
+            f"{r['bound_pen_s']:.3f} |"
         )
     lines += [
         "",
         f"Plan: {res['draw_moves']} draw moves, pen down {res['pen_down_s']:.3f} s, "
         f"all moves {res['duration_s']:.3f} s (planned; the closed loop ends each move when the pen is within ε "
         "of its end). "
-        f"Planning {res['plan_wall_s']:.2f} s, TOPP-RA {res['topp_wall_s']:.2f} s wall.",
+        f"Planning {res['plan_wall_s']:.2f} s, TOPP-RA {res['topp_wall_s']:.2f} s wall. "
+        f"Per tick (median over the draw moves): profile.at {res['profile_at_us']:.2f} µs, "
+        f"LinearMove.reference {res['reference_us']:.2f} µs.",
     ]
     return "\n".join(lines)
 

@@ -1,156 +1,238 @@
-"""α(t) from a path-velocity curve: the timing of a move that varies its speed along the path.
+"""α(t) as a chain of Ruckig profiles: a move whose speed limit varies along its path.
 
-Input: a grid 0 = s_0 < ... < s_N = 1 and the path velocity v_k = α̇ at each grid point [1/s], with v_0 = v_N = 0,
-as :mod:`fibo_qp.path_timing` computes it. Between grid points α̈ is constant, u_k = (v_{k+1}² − v_k²)/(2Δs_k), so
-each interval takes Δt_k = 2Δs_k/(v_k + v_{k+1}) and α(t) is piecewise quadratic: the classic discrete form of a
-time-optimal path parameterisation. Its α̈ jumps (unbounded jerk).
+The path parameter's range [0, 1] is cut at breaks 0 = s_0 < s_1 < ... < s_n = 1. Each piece [s_i, s_{i+1}] has
+its own limits on α̇, α̈ (separately up and down) and α⃛ (:class:`PieceLimits`), and its own offline Ruckig
+profile (1 DoF, ``Ruckig(1).calculate``), in α units, from (α, α̇, α̈) = (s_i, v_i, 0) to (s_{i+1}, v_{i+1}, 0)
+with α̇ ≥ 0 throughout (no going back along the path). Consecutive pieces share the state at their join, so α and
+α̇ are continuous and α̈ is zero there; v_0 = v_n = 0, so the move starts and ends at rest. The free Ruckig
+build plans one such profile per call (intermediate waypoints need Ruckig Pro), hence the chain.
 
-To bound the jerk, α(t) is smoothed by a moving average over a window of τ seconds (a box FIR filter):
-α_τ(t) = (1/τ)∫_{t−τ}^{t} α(t′)dt′, so α̇_τ(t) = (α(t) − α(t − τ))/τ and α̈_τ(t) = (α̇(t) − α̇(t − τ))/τ. The path
-is unchanged (only its timing is filtered); α̇_τ ≥ 0 and |α̈_τ| ≤ max|α̈|; the jerk |α⃛_τ| ≤ (max α̈ − min α̈)/τ; the
-move lasts τ longer and still starts and ends at rest, now with α̈ = 0 too. α_τ is a cubic between knots (the grid
-times and the same shifted by τ), stored exactly as one polynomial per knot interval: :meth:`PathProfile.at` costs a
-bisection and a few multiplications (about 1 µs).
+A requested duration longer than the chain's own stretches time uniformly by a factor k: every piece is planned
+again with α̇ limits and join velocities divided by k, α̈ limits by k², α⃛ limits by k³, which Ruckig answers with
+the same profile k times slower (its time-optimal profile is unique, and these limits scale it exactly).
+
+:meth:`ChainedRuckigProfile.at` costs a bisection on the pieces' start times and one Ruckig ``at_time`` (~0.5 µs).
 """
 
 from __future__ import annotations
 
 import math
 from bisect import bisect_right
+from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
+from ruckig import InputParameter, Result, Ruckig, RuckigError, Trajectory
 
 from fibo_qp.errors import ConfigError, FiboQPError
 
-_KNOT_TOL = 1e-12  # [s] knots closer than this are merged
+_END_TOL = 1e-9  # α and α̇ [1/s] (relative above 1) a piece's profile must reach its end state within
+_DURATION_TOL = 1e-6  # a profile longer than requested by more than this fraction (or 1 ns) was lengthened
+_RUCKIG = Ruckig(1)  # offline: calculate only, no delta_time
 
 
 class ProfileError(FiboQPError):
-    """A path-velocity curve that cannot be a move's timing (not increasing, negative, a stop inside)."""
-
-
-class PathProfile:
-    """A smoothed α(t) from 0 to 1, at rest at both ends, from a path-velocity curve on a grid (module docstring).
-
-    Args:
-        s: Grid of the path parameter, shape (N + 1,), increasing from 0 to 1.
-        v: α̇ at the grid points [1/s], shape (N + 1,), ≥ 0, zero at both ends and positive inside.
-        smoothing: Width τ of the moving average [s]; 0 for none.
-        minimum_duration: Requested duration [s]; if longer than the profile, time is stretched uniformly (α̇
-            scales by T/T_req, α̈ by its square). ``None``: as fast as the curve allows.
-        slowdown: Factor ≥ 1 the natural duration is stretched by (used to keep limits met after smoothing).
+    """A chain that cannot be planned: bad breaks or velocities, or a piece Ruckig cannot join.
 
     Attributes:
-        smoothing: τ [s].
-        requested_duration: ``minimum_duration`` as given [s], or ``None``.
-        natural_duration: Duration before any requested stretch [s].
-        duration: The profile's duration T [s].
+        piece: Index of the piece that failed, or ``None`` when the input as a whole is wrong.
+    """
+
+    def __init__(self, message: str, piece: int | None = None):
+        super().__init__(message)
+        self.piece = piece
+
+
+@dataclass(frozen=True)
+class PieceLimits:
+    """Limits of one piece, in α units.
+
+    Attributes:
+        velocity: Largest α̇ [1/s].
+        acceleration: Largest α̈ [1/s²].
+        deceleration: Largest −α̈ [1/s²] (a positive number).
+        jerk: Largest |α⃛| [1/s³].
+    """
+
+    velocity: float
+    acceleration: float
+    deceleration: float
+    jerk: float
+
+    def faster(self, k: float) -> PieceLimits:
+        """The limits for time running ``k`` times faster (k < 1: slower): α̇·k, α̈·k², α⃛·k³."""
+        return PieceLimits(self.velocity * k, self.acceleration * k * k, self.deceleration * k * k, self.jerk * k**3)
+
+
+@dataclass(frozen=True)
+class RuckigPiece:
+    """One piece of a chain: its stretch of path, its join velocities, its limits and its Ruckig profile.
+
+    Attributes:
+        s_start: α at the start of the piece.
+        s_end: α at its end.
+        v_start: α̇ at its start [1/s].
+        v_end: α̇ at its end [1/s].
+        limits: The limits Ruckig planned it with.
+        start_time: Time of its start in the chain [s].
+        trajectory: Ruckig's trajectory; its time runs from 0 at the piece's start.
+    """
+
+    s_start: float
+    s_end: float
+    v_start: float
+    v_end: float
+    limits: PieceLimits
+    start_time: float
+    trajectory: Trajectory
+
+    @property
+    def duration(self) -> float:
+        """Ruckig's duration of the piece [s]."""
+        return float(self.trajectory.duration)
+
+    def phase_times(self) -> np.ndarray:
+        """Times [s] since the piece's start where its jerk switches (the ends of Ruckig's phases), with 0."""
+        prof = self.trajectory.profiles[0][0]
+        t0 = prof.brake.duration + prof.accel.duration
+        return np.concatenate([[0.0], t0 + np.cumsum(prof.t)])
+
+
+def plan_piece(s0: float, s1: float, v0: float, v1: float, limits: PieceLimits) -> Trajectory:
+    """Ruckig's time-optimal profile from (α, α̇, α̈) = (s0, v0, 0) to (s1, v1, 0) with 0 ≤ α̇ ≤ limits.
+
+    Args:
+        s0: α at the start.
+        s1: α at the end (> s0).
+        v0: α̇ at the start [1/s], in [0, limits.velocity].
+        v1: α̇ at the end [1/s], in [0, limits.velocity].
+        limits: The piece's limits.
+
+    Returns:
+        The trajectory, checked to end at (s1, v1) within 1e-9.
 
     Raises:
-        ProfileError: The grid or the velocities are not as described.
-        ConfigError: ``minimum_duration`` is negative or not finite, or ``smoothing`` is negative.
+        ProfileError: Ruckig finds no profile (e.g. v0 and v1 too far apart for the piece's length under its
+            acceleration and jerk limits), or its profile misses the end state; ``piece`` is ``None``.
+    """
+    inp = InputParameter(1)
+    inp.current_position = [s0]
+    inp.target_position = [s1]
+    inp.current_velocity = [v0]
+    inp.target_velocity = [v1]
+    inp.max_velocity = [limits.velocity]
+    inp.min_velocity = [0.0]
+    inp.max_acceleration = [limits.acceleration]
+    inp.min_acceleration = [-limits.deceleration]
+    inp.max_jerk = [limits.jerk]
+    traj = Trajectory(1)
+
+    def what() -> str:
+        return f"α {s0:.6g} → {s1:.6g} at α̇ {v0:.6g} → {v1:.6g} 1/s under {limits}"
+
+    try:
+        result = _RUCKIG.calculate(inp, traj)
+    except RuckigError as exc:
+        raise ProfileError(f"Ruckig found no profile for {what()}: {str(exc).strip().splitlines()[0]}") from None
+    if result != Result.Working:
+        raise ProfileError(f"Ruckig failed ({result}) for {what()}")
+    pos, vel, _ = traj.at_time(traj.duration)
+    if abs(pos[0] - s1) > _END_TOL or abs(vel[0] - v1) > _END_TOL * max(1.0, v1):
+        raise ProfileError(f"Ruckig's profile for {what()} ends at α {pos[0]!r}, α̇ {vel[0]!r}")
+    return traj
+
+
+class ChainedRuckigProfile:
+    """α(t) from 0 to 1, at rest at both ends: one Ruckig profile per piece of the path (module docstring).
+
+    Args:
+        breaks: s_0 = 0 < s_1 < ... < s_n = 1, shape (n + 1,).
+        velocities: α̇ at the breaks [1/s], shape (n + 1,), ≥ 0, zero at both ends.
+        limits: Each piece's limits, n of them.
+        minimum_duration: Requested duration [s]; if longer than the chain, time is stretched to it (module
+            docstring). ``None``: as fast as the limits allow.
+        slowdown: Factor ≥ 1 the chain's own duration is stretched by (the planner's last resort to keep limits).
+
+    Attributes:
+        pieces: The pieces, in order.
+        requested_duration: ``minimum_duration`` as given [s], or ``None``.
+        natural_duration: Duration with ``slowdown`` but before any requested stretch [s].
+        time_scale: α̇ relative to the chain planned with the given limits (1 / the total stretch), ≤ 1.
+        duration: The profile's duration T [s] (the sum of the pieces' Ruckig durations).
+
+    Raises:
+        ProfileError: The breaks or velocities are not as described, or a piece cannot be planned (``piece``
+            names it).
+        ConfigError: ``minimum_duration`` is negative or not finite, or ``slowdown`` is below 1 or not finite.
     """
 
     def __init__(
         self,
-        s: np.ndarray,
-        v: np.ndarray,
-        smoothing: float = 0.0,
+        breaks: Sequence[float] | np.ndarray,
+        velocities: Sequence[float] | np.ndarray,
+        limits: Sequence[PieceLimits],
         minimum_duration: float | None = None,
         slowdown: float = 1.0,
     ):
-        s = np.asarray(s, dtype=float)
-        v = np.asarray(v, dtype=float)
-        if s.ndim != 1 or s.shape != v.shape or s.size < 2:
-            raise ProfileError(f"path profile: s {s.shape} and v {v.shape} must be vectors of one size >= 2")
-        ds = np.diff(s)
-        if abs(s[0]) > 1e-12 or abs(s[-1] - 1.0) > 1e-12 or np.any(ds <= 0):
-            raise ProfileError("path profile: the grid must increase strictly from 0 to 1")
-        if np.any(v < 0) or not np.all(np.isfinite(v)) or np.any(v[:-1] + v[1:] <= 0):
-            raise ProfileError("path profile: velocities must be finite, >= 0, and never zero at two neighbours")
-        if not (smoothing >= 0 and math.isfinite(smoothing)):
-            raise ConfigError(f"path profile: smoothing must be a finite number >= 0 [s], not {smoothing!r}")
+        b = np.asarray(breaks, dtype=float)
+        v = np.asarray(velocities, dtype=float)
+        if b.ndim != 1 or b.shape != v.shape or b.size < 2 or len(limits) != b.size - 1:
+            raise ProfileError(
+                f"chained profile: breaks {b.shape} and velocities {v.shape} must be vectors of one size n + 1 >= 2, "
+                f"with n = {len(limits)} piece limits"
+            )
+        if abs(b[0]) > 1e-12 or abs(b[-1] - 1.0) > 1e-12 or np.any(np.diff(b) <= 0):
+            raise ProfileError("chained profile: the breaks must increase strictly from 0 to 1")
+        if not np.all(np.isfinite(v)) or np.any(v < 0) or v[0] != 0.0 or v[-1] != 0.0:
+            raise ProfileError("chained profile: velocities must be finite and >= 0, and zero at both ends")
+        if not (1.0 <= slowdown < math.inf):
+            raise ConfigError(f"chained profile: slowdown must be a finite number >= 1, not {slowdown!r}")
         if minimum_duration is not None and not (0.0 <= float(minimum_duration) < math.inf):
             raise ConfigError(
-                f"path profile: minimum_duration must be a finite number >= 0 [s], not {minimum_duration!r}"
+                f"chained profile: minimum_duration must be a finite number >= 0 [s], not {minimum_duration!r}"
             )
-        v = v.copy()
-        v[0] = v[-1] = 0.0
-        dt = 2.0 * ds / (v[:-1] + v[1:])
-        self._t = np.concatenate([[0.0], np.cumsum(dt)])  # (N + 1,) grid times of the raw profile [s]
-        self._s, self._v = s, v
-        self._u = (v[1:] ** 2 - v[:-1] ** 2) / (2.0 * ds)  # (N,) α̈ on each interval [1/s²]
-        big_s = s[:-1] * dt + v[:-1] * dt**2 / 2 + self._u * dt**3 / 6
-        self._S = np.concatenate([[0.0], np.cumsum(big_s)])  # ∫α dt at the grid times [s]
-        self._T = float(self._t[-1])
-        self.smoothing = float(smoothing)
+        b[0], b[-1] = 0.0, 1.0
+        self._breaks, self._v, self._limits = b, v, list(limits)
         self.requested_duration = None if minimum_duration is None else float(minimum_duration)
-        self.natural_duration = (self._T + self.smoothing) * max(1.0, float(slowdown))
-        self.duration = max(self.natural_duration, self.requested_duration or 0.0)
-        self._k = (self._T + self.smoothing) / self.duration  # time scale of the stored profile
-        self._build()
+        k = 1.0 / float(slowdown)
+        self.pieces = self._plan(k)
+        self.natural_duration = self._total()
+        if self.requested_duration is not None and self.requested_duration > self.natural_duration:
+            k *= self.natural_duration / self.requested_duration
+            self.pieces = self._plan(k)
+        self.time_scale = k
+        self.duration = self._total()
+        self._starts = [p.start_time for p in self.pieces]
+        self._trajectories = [p.trajectory for p in self.pieces]
 
-    # --- the raw profile and its filtered version, vectorised -------------------------------------------------
+    def _plan(self, k: float) -> tuple[RuckigPiece, ...]:
+        pieces, t = [], 0.0
+        b, v = self._breaks, self._v * k
+        for i, lim in enumerate(self._limits):
+            scaled = lim.faster(k)
+            try:
+                traj = plan_piece(float(b[i]), float(b[i + 1]), float(v[i]), float(v[i + 1]), scaled)
+            except ProfileError as exc:
+                raise ProfileError(f"piece {i} of {len(self._limits)}: {exc}", i) from None
+            pieces.append(RuckigPiece(float(b[i]), float(b[i + 1]), float(v[i]), float(v[i + 1]), scaled, t, traj))
+            t += float(traj.duration)
+        return tuple(pieces)
 
-    def _raw(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(∫α dt, α, α̇, α̈) of the unfiltered profile at times ``t`` (any real) [s]."""
-        t = np.asarray(t, dtype=float)
-        i = np.clip(np.searchsorted(self._t, t, side="right") - 1, 0, len(self._u) - 1)
-        h = t - self._t[i]
-        s0, v0, u = self._s[i], self._v[i], self._u[i]
-        big = self._S[i] + s0 * h + v0 * h**2 / 2 + u * h**3 / 6
-        a = s0 + v0 * h + u * h**2 / 2
-        da = v0 + u * h
-        before, after = t <= 0.0, t >= self._T
-        big = np.where(before, 0.0, np.where(after, self._S[-1] + (t - self._T), big))
-        a = np.where(before, 0.0, np.where(after, 1.0, a))
-        da = np.where(before | after, 0.0, da)
-        u = np.where(before | after, 0.0, u)
-        return big, a, da, u
+    def _total(self) -> float:
+        return self.pieces[-1].start_time + self.pieces[-1].duration
 
-    def _filtered(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(α, α̇, α̈, α⃛) of the smoothed profile at times ``t`` [s] of the stored (unstretched) time axis."""
-        tau = self.smoothing
-        big1, a1, da1, u1 = self._raw(t)
-        if tau == 0.0:
-            return a1, da1, u1, np.zeros_like(a1)
-        big0, a0, da0, u0 = self._raw(np.asarray(t) - tau)
-        return (big1 - big0) / tau, (a1 - a0) / tau, (da1 - da0) / tau, (u1 - u0) / tau
-
-    def _build(self) -> None:
-        end = self._T + self.smoothing
-        knots = np.concatenate([self._t, self._t + self.smoothing]) if self.smoothing > 0 else self._t.copy()
-        knots = np.unique(np.clip(knots, 0.0, end))
-        keep = np.concatenate([[True], np.diff(knots) > _KNOT_TOL])
-        knots = knots[keep]
-        knots[-1] = end
-        if len(knots) < 2:
-            knots = np.array([0.0, end])
-        start, w = knots[:-1], np.diff(knots)
-        # Each piece is a cubic: its Taylor coefficients at the start follow from the values at the middle, which
-        # is never a knot (so no one-sided limits are needed).
-        a, da, dda, j = self._filtered(start + w / 2)
-        h = -w / 2
-        c0 = a + h * (da + h * (dda / 2 + h * j / 6))
-        c1 = da + h * (dda + h * j / 2)
-        c2 = dda + h * j
-        self._knots = [float(x) for x in start]
-        self._coef = [
-            (float(x0), float(x1), float(x2) / 2.0, float(x3) / 6.0)
-            for x0, x1, x2, x3 in zip(c0, c1, c2, j, strict=True)
-        ]
-
-    # --- evaluation -------------------------------------------------------------------------------------------
+    @property
+    def breaks(self) -> np.ndarray:
+        """s_0 … s_n, the α at which the pieces meet, shape (n + 1,)."""
+        return self._breaks.copy()
 
     @property
     def lengthened(self) -> bool:
         """True when a duration was requested and the limits made the profile longer than that."""
-        return self.requested_duration is not None and self.duration > self.requested_duration + 1e-9
-
-    @property
-    def knots(self) -> np.ndarray:
-        """Times [s] where the cubic pieces of α(t) meet, on the profile's own (possibly stretched) time axis."""
-        return np.array(self._knots) / self._k
+        return (
+            self.requested_duration is not None
+            and self.duration > self.requested_duration * (1.0 + _DURATION_TOL) + 1e-9
+        )
 
     def at(self, t: float) -> tuple[float, float, float]:
         """(α, α̇ [1/s], α̈ [1/s²]) at time ``t`` [s]; (0, 0, 0) for t ≤ 0 and exactly (1, 0, 0) for t ≥ T."""
@@ -158,18 +240,27 @@ class PathProfile:
             return 0.0, 0.0, 0.0
         if t >= self.duration:
             return 1.0, 0.0, 0.0
-        k = self._k
-        tt = t * k
-        i = bisect_right(self._knots, tt) - 1
-        c0, c1, c2, c3 = self._coef[i]
-        h = tt - self._knots[i]
-        a = c0 + h * (c1 + h * (c2 + h * c3))
-        return (1.0 if a > 1.0 else a), k * (c1 + h * (2.0 * c2 + 3.0 * h * c3)), k * k * (2.0 * c2 + 6.0 * h * c3)
+        i = bisect_right(self._starts, t) - 1
+        pos, vel, acc = self._trajectories[i].at_time(t - self._starts[i])
+        a = pos[0]
+        return (a if a < 1.0 else 1.0), vel[0], acc[0]
 
     def sample(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Vectorised :meth:`at`: (α, α̇, α̈) at times ``t`` [s], each shaped like ``t``."""
+        """:meth:`at` at each of the times ``t`` [s]: (α, α̇, α̈), each shaped like ``t``."""
         t = np.asarray(t, dtype=float)
-        k = self._k
-        a, da, dda, _ = self._filtered(np.clip(t, 0.0, self.duration) * k)
-        a = np.where(t >= self.duration, 1.0, np.clip(a, 0.0, 1.0))
-        return a, np.where(t >= self.duration, 0.0, k * da), np.where(t >= self.duration, 0.0, k * k * dda)
+        out = np.array([self.at(float(x)) for x in t.ravel()]).reshape((*t.shape, 3))
+        return out[..., 0], out[..., 1], out[..., 2]
+
+    def check_times(self, step: float = 2e-3, per_piece: int = 16) -> np.ndarray:
+        """Times [s] to check the profile at: every phase switch of every piece, and at most ``step`` apart.
+
+        Args:
+            step: Largest gap [s] between check times.
+            per_piece: Fewest check times per piece (beyond its phase switches).
+        """
+        parts = []
+        for p in self.pieces:
+            n = max(per_piece, math.ceil(p.duration / step))
+            parts += [p.start_time + np.linspace(0.0, p.duration, n + 1), p.start_time + p.phase_times()]
+        t = np.unique(np.concatenate(parts))
+        return t[(t >= 0.0) & (t <= self.duration)]

@@ -1,32 +1,35 @@
-"""Timing along the joint path: the fastest α(t) the joint and pen limits allow at each point of the path, smoothed.
+"""Timing along the joint path: α(t) as a chain of Ruckig profiles, each within every limit along its piece.
 
 Why this method. One pair of α limits (V, A) for a whole move is set by its slowest stretch and by sufficient
 conditions that add the worst curvature term to the worst slope term; near a singular pose, or on a tight arc, the
-whole move pays for one spot. Here the limits are met exactly and locally, on a fine grid s_k (every 0.5 mm, both
-sides of each join), as the classic time-optimal path parameterisation does. With x = α̇² and u = α̈, every limit
-is linear in (u, x) at each s (n joints, limits scaled by ``joint_limit_margin``; the pen on a path with |p′| constant,
-so that p′ ⊥ p″)::
+whole move pays for one spot. Here the limits are met locally, on a fine grid s_k (every 0.5 mm, both sides of each
+join). With x = α̇² and u = α̈, every limit is linear in (u, x) at each s (n joints, limits scaled by
+``joint_limit_margin``; the pen on a path with |p′| constant, so that p′ ⊥ p″)::
 
     q′_j² x ≤ v_j²,   |q′_j u + q″_j x| ≤ a_j,   |p′|² x ≤ v_pen²,   ‖(|p′| u, |p″| x)‖ ≤ a_pen
 
-(the last as 17 tangent lines of the circle, shrunk by cos(π/32) so that the polygon lies inside it). Between grid
-points u is constant, x_{k+1} = x_k + 2u_kΔs_k. A backward pass computes, from the end at rest, the largest x_k from
-which the move can still stop within the limits (each step a closed-form minimum over the constraint lines, since
-the set of x that can reach the next interval [0, x̄_{k+1}] is an interval starting at 0); a forward pass from rest
-then takes the largest admissible u at each step. The result is the discrete time-optimal α̇(s) (TOPP by
-reachability, as TOPP-RA, with a closed form in place of its LPs).
+(the last as 17 tangent lines of the circle, shrunk by cos(π/32) so that the polygon lies inside it).
 
-Its α̈ jumps. :class:`~fibo_qp.path_profile.PathProfile` smooths α(t) by a moving average of width τ [s], the
-least that bounds the pen's tangential jerk L·α⃛ by ``pen_jerk`` (at most L·(max α̈ − min α̈)/pen_jerk; 20–45 ms on
-the glyphs); it adds τ to the move. The acceleration stays bounded by the limits; the jerk is bounded except where a
-line meets an arc, where the curvature, and so the pen's normal acceleration v²/r, steps (the path is only G1).
-Averaging can exceed a limit by a little (a fraction of a percent) where the allowed speed has a narrow dip, or early
-in an acceleration along a curved joint path; the smoothed profile is therefore checked at every knot and midpoint
-against every limit, the limits tightened around any excess and the passes re-run; an excess that tightening does
-not reduce (it scales with the limits) is settled by a uniform slow-down (at most ~1 % on the glyphs).
+1. The speed limit x̄_k (the largest x with some admissible u) and the time-optimal profile x*_k: between grid
+   points u is constant, x_{k+1} = x_k + 2u_kΔs_k; a backward pass computes, from the end at rest, the largest x_k
+   from which the move can still stop within the limits (each step a closed-form minimum over the constraint lines,
+   since the set of x that can reach the next interval [0, x̄_{k+1}] is an interval starting at 0); a forward pass
+   from rest then takes the largest admissible u at each step (TOPP by reachability, as TOPP-RA, with a closed form
+   in place of its LPs). Its α̈ jumps, and it is not what the move runs: it shows where the move is slow and how
+   fast it can join one stretch to the next.
+2. :func:`fibo_qp.path_pieces.plan_pieces` cuts the path where that speed limit changes, gives each piece the
+   α̇, α̈ and α⃛ limits that keep every joint and the pen within bounds all along it (α⃛ from ``pen_jerk``: the pen's
+   tangential jerk L·α⃛), and chooses the join velocities.
+3. :class:`~fibo_qp.path_profile.ChainedRuckigProfile` plans one Ruckig profile per piece (jerk-limited,
+   time-optimal, α̈ = 0 and α̇ continuous at the joins, at rest at both ends of the move).
+4. The chain is checked at every phase switch of every piece and every 2 ms against every limit (q′, q″
+   interpolated linearly between grid points). The pieces' limits already guarantee that, but for the ~1e-10 s
+   spent between the two grid points of a join pair; an excess tightens the limits around it and the steps run
+   again, and one that tightening does not reduce is settled by a uniform slow-down.
 
-Chaining Ruckig profiles with non-zero boundary velocities was the other candidate: it keeps Ruckig's jerk limit,
-but each piece keeps uniform, sufficient-condition limits, and the joins need extra planning to be feasible.
+Against the time-optimal x* (no jerk limit) the chain takes 6 % longer on FIBO's strokes: the jerk limit, one α̈
+limit per piece for all its speeds, and α̈ back to zero at every join. Smoothing x* itself (a moving average of
+α(t)) was the earlier method, about 2 % faster, but α(t) must come from Ruckig.
 """
 
 from __future__ import annotations
@@ -37,7 +40,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from fibo_qp.path_profile import PathProfile
+from fibo_qp.path_pieces import plan_pieces
+from fibo_qp.path_profile import ChainedRuckigProfile
 
 if TYPE_CHECKING:
     from fibo_qp.timing import JointLimits, JointPathSamples, TimingSettings
@@ -46,8 +50,7 @@ PEN_ACC_SIDES = 16  # the pen acceleration circle is bounded by PEN_ACC_SIDES + 
 _VERIFY_TOL = 1e-3  # excess over a limit, as a fraction, that the check tolerates
 _ROUNDS = 6  # rounds of local tightening before a uniform slow-down
 _WINDOW = 0.01  # [s] extra time on each side of an excess whose grid points are tightened
-_CAP_V, _CAP_A = 1e3, 1e6  # α̇ [1/s] and α̈ [1/s²] caps for a move that does not move
-_MIN_DT = 1e-6  # [s] grid intervals shorter than this (the join pairs) do not set the smoothing width
+_CAP_V, _CAP_A, _CAP_J = 1e3, 1e6, 1e9  # α̇ [1/s], α̈ [1/s²], α⃛ [1/s³] caps for a move that does not move
 
 
 @dataclass(frozen=True)
@@ -58,14 +61,14 @@ class PathTimingInfo:
         peaks: Per channel (``"joint_1 velocity"``, ``"joint_1 acceleration"``, ..., ``"pen speed"``,
             ``"pen acceleration"``): the largest share of its limit the move uses (joints: of margin × limit).
         binding: The channel with the largest peak.
-        smoothing: Width τ of the moving average [s].
-        rounds: Passes run (1 when the first one held after smoothing).
+        pieces: Ruckig pieces in the move's chain.
+        rounds: Passes run (1 when the first chain held).
         slowdown: Uniform time stretch applied at the end (1.0 when none was needed).
     """
 
     peaks: dict[str, float]
     binding: str
-    smoothing: float
+    pieces: int
     rounds: int
     slowdown: float
 
@@ -107,6 +110,32 @@ def constraint_rows(
     return a, b, c, x_cap
 
 
+def _lines(
+    a: np.ndarray, b: np.ndarray, c: np.ndarray, x_cap: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The rows as bounds on u: u ≥ al_lo + be_lo·x and u ≤ al_hi + be_hi·x, and the speed limit x̄ (shape (N + 1,))."""
+    tiny = 1e-12
+    lo, hi = a < -tiny, a > tiny
+    with np.errstate(divide="ignore", invalid="ignore"):
+        al_lo = np.where(lo, c / a, -np.inf)
+        be_lo = np.where(lo, -b / a, 0.0)
+        al_hi = np.where(hi, c / a, np.inf)
+        be_hi = np.where(hi, -b / a, 0.0)
+        flat = ~(lo | hi) & (b > 0)  # rows on x alone
+        x_cap = np.minimum(x_cap, np.where(flat, c / np.where(flat, b, 1.0), np.inf).min(axis=1))
+        # Largest x with some admissible u: every lower line below every upper line.
+        num = al_hi[:, None, :] - al_lo[:, :, None]
+        den = be_lo[:, :, None] - be_hi[:, None, :]
+        pair = np.where(den > 0, num / np.where(den > 0, den, 1.0), np.inf)
+    x_bar = np.minimum(x_cap, pair.reshape(len(a), -1).min(axis=1))
+    return al_lo, be_lo, al_hi, be_hi, x_bar
+
+
+def speed_limit(a: np.ndarray, b: np.ndarray, c: np.ndarray, x_cap: np.ndarray) -> np.ndarray:
+    """x̄_k: the largest α̇² [1/s²] at each grid point with some admissible α̈, under a·u + b·x ≤ c, x ≤ x_cap."""
+    return _lines(a, b, c, x_cap)[4]
+
+
 def fastest_velocity(s: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray, x_cap: np.ndarray) -> np.ndarray:
     """x_k = α̇² at each grid point of the fastest rest-to-rest profile under a·u + b·x ≤ c, x ≤ x_cap.
 
@@ -118,20 +147,7 @@ def fastest_velocity(s: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray,
     Returns:
         x, shape (N + 1,), x_0 = x_N = 0.
     """
-    tiny = 1e-12
-    lo, hi = a < -tiny, a > tiny
-    with np.errstate(divide="ignore", invalid="ignore"):
-        al_lo = np.where(lo, c / a, -np.inf)  # u ≥ al_lo + be_lo·x
-        be_lo = np.where(lo, -b / a, 0.0)
-        al_hi = np.where(hi, c / a, np.inf)  # u ≤ al_hi + be_hi·x
-        be_hi = np.where(hi, -b / a, 0.0)
-        flat = ~(lo | hi) & (b > 0)  # rows on x alone
-        x_cap = np.minimum(x_cap, np.where(flat, c / np.where(flat, b, 1.0), np.inf).min(axis=1))
-        # Largest x with some admissible u: every lower line below every upper line.
-        num = al_hi[:, None, :] - al_lo[:, :, None]
-        den = be_lo[:, :, None] - be_hi[:, None, :]
-        pair = np.where(den > 0, num / np.where(den > 0, den, 1.0), np.inf)
-    mvc = np.minimum(x_cap, pair.reshape(len(s), -1).min(axis=1))
+    al_lo, be_lo, al_hi, be_hi, mvc = _lines(a, b, c, x_cap)
     ds = np.diff(s)
     n = len(ds)
     # Also keep x_{k+1} = x_k + 2Δs·u ≥ 0 reachable with the largest u.
@@ -190,65 +206,18 @@ def usage(
     return np.column_stack([vel, acc, pen_v, pen_a]), [*channels, "pen speed", "pen acceleration"]
 
 
-def _check_times(profile: PathProfile) -> np.ndarray:
-    """Every knot of the profile and the middle of every piece [s]."""
-    knots = profile.knots
-    return np.concatenate([knots, (knots[:-1] + knots[1:]) / 2])
-
-
-def _smoothing(s: np.ndarray, x: np.ndarray, length: float, pen_jerk: float) -> float:
-    """The least moving-average width τ [s] that keeps the pen's tangential jerk within ``pen_jerk``.
-
-    After the average, α⃛(t) = (α̈(t) − α̈(t − τ))/τ: τ must satisfy L·D(τ)/τ ≤ pen_jerk, with D(τ) the largest
-    change of the raw α̈ across any window of width τ. L·(max α̈ − min α̈)/pen_jerk always does; where the profile
-    cruises between its accelerations, about half of it does, and a bisection finds it.
-    """
-    v = np.sqrt(x)
-    ds = np.diff(s)
-    dt = 2.0 * ds / np.maximum(v[:-1] + v[1:], 1e-300)
-    u = np.diff(x) / (2.0 * ds)
-    keep = dt > _MIN_DT  # the pairs of samples at joins last ~1e-11 s: their α̈ does not matter
-    if not np.any(keep) or length == 0.0:
-        return 0.0
-    u, dt = u[keep], dt[keep]
-    t = np.concatenate([[0.0], np.cumsum(dt)])
-    spread = float(max(u.max(), 0.0) - min(u.min(), 0.0))
-    if spread == 0.0:
-        return 0.0
-
-    def u_at(tt: np.ndarray) -> np.ndarray:
-        i = np.clip(np.searchsorted(t, tt, side="right") - 1, 0, len(u) - 1)
-        return np.where((tt >= 0.0) & (tt < t[-1]), u[i], 0.0)
-
-    def fits(tau: float) -> bool:
-        ev = np.unique(np.concatenate([t, t + tau]))
-        mid = (ev[:-1] + ev[1:]) / 2
-        return length * float(np.abs(u_at(mid) - u_at(mid - tau)).max()) <= pen_jerk * tau * (1 + 1e-9)
-
-    lo, hi = 0.0, length * spread / pen_jerk
-    for _ in range(30):
-        mid_tau = 0.5 * (lo + hi)
-        if fits(mid_tau):
-            hi = mid_tau
-        else:
-            lo = mid_tau
-        if hi - lo < 1e-5:
-            break
-    return hi
-
-
 def time_path(
     samples: JointPathSamples,
     limits: JointLimits,
     settings: TimingSettings,
     minimum_duration: float | None = None,
-) -> tuple[PathProfile, PathTimingInfo]:
-    """The fastest smoothed α(t) along sampled joint path within every limit (module docstring).
+) -> tuple[ChainedRuckigProfile, PathTimingInfo]:
+    """The fastest chain of Ruckig profiles along the sampled joint path within every limit (module docstring).
 
     Args:
         samples: The path's joint image on a fine grid (:func:`fibo_qp.timing.sample_joint_path`).
         limits: Joint velocity and acceleration limits.
-        settings: Pen limits, pen jerk (sets the smoothing), joint margin.
+        settings: Pen limits, pen jerk (sets the α jerk limit), joint margin.
         minimum_duration: Requested duration [s]: the profile is stretched to it if it is shorter.
 
     Returns:
@@ -256,24 +225,23 @@ def time_path(
     """
     s = samples.s
     length = float(samples.dp_norm.max()) if len(s) else 0.0
+    jerk = min(settings.pen_jerk / length, _CAP_J) if length > 0 else _CAP_J
     scale = np.ones(len(s))
     rounds, slowdown, previous = 0, 1.0, math.inf
     while True:
         rounds += 1
-        x = fastest_velocity(s, *constraint_rows(samples, limits, settings, scale))
-        tau = _smoothing(s, x, length, settings.pen_jerk)
-        profile = PathProfile(s, np.sqrt(x), tau)
-        t = _check_times(profile)
-        a, da, dda = profile.sample(t)
-        share, names = usage(samples, limits, settings, a, da, dda)
+        rows = constraint_rows(samples, limits, settings, scale)
+        plan = plan_pieces(s, rows, fastest_velocity(s, *rows), speed_limit(*rows), jerk)
+        profile = ChainedRuckigProfile(plan.breaks, plan.velocities, plan.limits)
+        t = profile.check_times()
+        share, names = usage(samples, limits, settings, *profile.sample(t))
         rho = share.max(axis=1)
         worst = float(rho.max())
         if worst <= 1.0 + _VERIFY_TOL:
             break
         if rounds > _ROUNDS or worst - 1.0 > 0.75 * (previous - 1.0):
-            # Tightening does not help (an excess that scales with the limits, as at the start of an acceleration
-            # along a curved joint path): stretch time, which divides velocities by the factor, accelerations by
-            # its square.
+            # Tightening does not help: stretch time, which divides velocities by the factor, accelerations by its
+            # square.
             n = share.shape[1] // 2 - 1  # joints
             vel = np.concatenate([share[:, :n], share[:, 2 * n : 2 * n + 1]], axis=1).max()
             acc = np.concatenate([share[:, n : 2 * n], share[:, 2 * n + 1 :]], axis=1).max()
@@ -281,8 +249,8 @@ def time_path(
             break
         previous = worst
         over = rho > 1.0 + _VERIFY_TOL / 2
-        lo = profile.sample(t[over] - tau - _WINDOW)[0]
-        hi = profile.sample(t[over] + tau + _WINDOW)[0]
+        lo = profile.sample(t[over] - _WINDOW)[0]
+        hi = profile.sample(t[over] + _WINDOW)[0]
         i0 = np.searchsorted(s, lo, side="left")
         i1 = np.searchsorted(s, hi, side="right")
         need = np.ones(len(s))
@@ -290,8 +258,8 @@ def time_path(
             need[k0:k1] = np.maximum(need[k0:k1], r)
         scale = scale / need
     if slowdown > 1.0 or minimum_duration is not None:
-        profile = PathProfile(s, np.sqrt(x), tau, minimum_duration, slowdown)
-        share, names = usage(samples, limits, settings, *profile.sample(_check_times(profile)))
+        profile = ChainedRuckigProfile(plan.breaks, plan.velocities, plan.limits, minimum_duration, slowdown)
+        share, names = usage(samples, limits, settings, *profile.sample(profile.check_times()))
     peaks = {n: float(p) for n, p in zip(names, share.max(axis=0), strict=True)}
     binding = max(peaks, key=lambda k: peaks[k])
-    return profile, PathTimingInfo(peaks, binding, tau, rounds, slowdown)
+    return profile, PathTimingInfo(peaks, binding, len(profile.pieces), rounds, slowdown)

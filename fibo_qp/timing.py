@@ -6,9 +6,9 @@ Here q′ = J⁻¹p′ and q″ = J⁻¹(p″ − J̇q′), with J̇q′ = (dJ/d
 
 Linear moves (:func:`time_linear`) are timed along the path: the joint image is sampled on a fine grid
 (:func:`path_grid`: at most :data:`GRID_SPACING` apart, at least ``samples_per_segment`` intervals per segment, both
-sides of every join of a :class:`~fibo_qp.path_chain.PathChain`), and :func:`fibo_qp.path_timing.time_path` gives the
-fastest smoothed α(t) that meets every joint and pen limit at every point (limits on the joints scaled by
-``joint_limit_margin``), slow only where the path needs it.
+sides of every join of a :class:`~fibo_qp.path_chain.PathChain`), and :func:`fibo_qp.path_timing.time_path` gives
+α(t) as a chain of Ruckig profiles, one per piece of the path, each with the α limits that meet every joint and pen
+limit all along its piece (limits on the joints scaled by ``joint_limit_margin``): slow only where the path needs it.
 
 The earlier rule, one pair of α limits (V, A) for a whole move from sufficient conditions at every sample::
 
@@ -21,6 +21,7 @@ q″ = 0, where it is exact, and a jerk limit that ramps the acceleration in pen
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 from collections.abc import Callable, Mapping
@@ -87,17 +88,22 @@ class TimingSettings:
 
     @classmethod
     def from_mapping(cls, section: Mapping[str, Any]) -> TimingSettings:
-        """Build from a ``trajectory:`` mapping; missing keys take the packaged defaults, unknown keys are errors."""
+        """Build from a ``trajectory:`` mapping; missing keys take the packaged defaults, unknown keys are errors.
+
+        Keys of the section that other parts of the program read (those of defaults.yaml that are not fields here,
+        such as a pen-up speed the plan reads) are accepted and left to them.
+        """
         defaults = _default_section()
         unknown = sorted(set(section) - set(defaults))
         if unknown:
             raise ConfigError(f"trajectory: unknown key(s) {unknown}; known: {sorted(defaults)}")
-        return cls(**{**defaults, **section})
+        merged = {**defaults, **section}
+        return cls(**{f.name: merged[f.name] for f in dataclasses.fields(cls)})
 
     @classmethod
     def default(cls) -> TimingSettings:
         """The packaged defaults (``fibo_qp/defaults.yaml``)."""
-        return cls(**_default_section())
+        return cls.from_mapping({})
 
 
 def _default_section() -> dict[str, Any]:

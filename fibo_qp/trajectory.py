@@ -10,10 +10,11 @@ plans from 0 to 1, at rest at both ends, with limits on α̇ [1/s], α̈ [1/s²]
 - joint mode: q_r = (1 − α)·q_i + α·q_f,  q̇_r = α̇·(q_f − q_i).
 
 How α(t) keeps the joints and the pen within their limits is decided in :mod:`fibo_qp.timing`; the moves here
-only evaluate. A move's α(t) is any :class:`Profile`: an :class:`AlphaProfile` (Ruckig, uniform limits) or a
-:class:`~fibo_qp.path_profile.PathProfile` (a speed that varies along the path). A move is sampled at any time
-t [s] since its start; before 0 it holds its start, after its duration its end (exactly). Per call,
-:meth:`LinearMove.reference` costs one profile evaluation (~1 µs) and a few 3-vector operations.
+only evaluate. A move's α(t) is any :class:`Profile`: an :class:`AlphaProfile` (one Ruckig profile, uniform
+limits) or a :class:`~fibo_qp.path_profile.ChainedRuckigProfile` (one Ruckig profile per piece of the path, each
+with its own limits, joined at non-zero speed). A move is sampled at any time t [s] since its start; before 0 it
+holds its start, after its duration its end (exactly). Per call, :meth:`LinearMove.reference` costs one profile
+evaluation (≤ 1 µs) and a few 3-vector operations.
 
 Any path with ``point(s)``, ``d1(s)``, ``d2(s)`` and ``length`` for s ∈ [0, 1] (:class:`PathLike`) can be a linear
 move's path: tangent-continuous segments joined into one such path (:class:`~fibo_qp.path_chain.PathChain`) are
@@ -32,7 +33,7 @@ from ruckig import InputParameter, Result, Ruckig, RuckigError, Trajectory
 from fibo_qp.errors import ConfigError, FiboQPError
 from fibo_qp.messages import JointTrajectoryPoint, TaskState
 
-_DURATION_TOL = 1e-9  # [s]: a profile longer than requested by more than this was lengthened
+_DURATION_TOL = 1e-6  # a profile longer than requested by more than this fraction (or 1 ns) was lengthened
 
 
 class TrajectoryError(FiboQPError):
@@ -61,7 +62,7 @@ class PathLike(Protocol):
 
 
 class Profile(Protocol):
-    """A path parameter α(t) from 0 to 1, at rest at both ends (:class:`AlphaProfile`, ``PathProfile``)."""
+    """A path parameter α(t) from 0 to 1, at rest at both ends (:class:`AlphaProfile`, ``ChainedRuckigProfile``)."""
 
     duration: float
     requested_duration: float | None
@@ -166,7 +167,10 @@ class AlphaProfile:
     @property
     def lengthened(self) -> bool:
         """True when a duration was requested and the limits made the profile longer than that."""
-        return self.requested_duration is not None and self.duration > self.requested_duration + _DURATION_TOL
+        return (
+            self.requested_duration is not None
+            and self.duration > self.requested_duration * (1.0 + _DURATION_TOL) + 1e-9
+        )
 
     def at(self, t: float) -> tuple[float, float, float]:
         """(α, α̇ [1/s], α̈ [1/s²]) at time ``t`` [s]; (0, 0, 0) for t ≤ 0 and exactly (1, 0, 0) for t ≥ T."""

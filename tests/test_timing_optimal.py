@@ -3,27 +3,32 @@
 from __future__ import annotations
 
 import functools
+import itertools
 import json
 import math
 import sys
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pytest
+from ruckig import Trajectory
 
-from fibo_qp import drawing
+from fibo_qp import drawing, path_timing
 from fibo_qp.cli import main
+from fibo_qp.errors import ConfigError
 from fibo_qp.kinematics import AnalyticKinematics
 from fibo_qp.kinematics.forward import ForwardKinematics
 from fibo_qp.path import Arc, Line
-from fibo_qp.path_chain import PathChain, smooth_runs, split_near_end, tangent_angle
-from fibo_qp.path_profile import PathProfile, ProfileError
+from fibo_qp.path_chain import PathChain, smooth_runs, tangent_angle
+from fibo_qp.path_pieces import change_distance
+from fibo_qp.path_profile import ChainedRuckigProfile, PieceLimits, ProfileError, plan_piece
 from fibo_qp.path_timing import fastest_velocity
 from fibo_qp.robot import Robot
-from fibo_qp.scheduling.plan import build_plan, time_plan
-from fibo_qp.scheduling.proximity import ProximityDetector
+from fibo_qp.scheduling.plan import build_plan
 from fibo_qp.timing import TimingSettings, path_grid, time_linear, time_linear_uniform
 from fibo_qp.trace_io import read_trace
+from fibo_qp.trajectory import LinearMove
 
 CANVAS = np.array([0.19, -0.065, 0.0])  # defaults.yaml canvas origin [m]
 DT = 1e-4  # [s] sampling step of the dense checks
@@ -50,11 +55,24 @@ def bowl(origin: np.ndarray) -> list:
     return [Line(a, b), Arc(b, origin + vec(0.0268, -0.0108), c), Line(c, d)]
 
 
+class Timed(NamedTuple):
+    """A planned move and its timing."""
+
+    kind: str
+    letter: str
+    motion: LinearMove
+
+    @property
+    def duration(self) -> float:
+        return self.motion.duration
+
+
 def timed_plan(text: str, lab_arm: Robot, kin: AnalyticKinematics, settings: TimingSettings, **plan_kw: object) -> list:
+    """Every move of the plan of ``text``, timed along its joint path (as the plan's preflight times it)."""
     job = drawing.prepare(text)
     p_home = ForwardKinematics(lab_arm).position(lab_arm.q_home)
     moves = build_plan(job.strokes, job.canvas.normal, job.canvas.lift, p_home, **plan_kw)  # type: ignore[arg-type]
-    return time_plan(moves, kin.ipk, kin.jacobian, lab_arm, settings)
+    return [Timed(m.kind, m.letter, time_linear(m.segment, kin.ipk, kin.jacobian, lab_arm, settings)) for m in moves]
 
 
 def joint_extremes(move: object, kin: AnalyticKinematics, robot: Robot) -> tuple[np.ndarray, np.ndarray]:
@@ -111,55 +129,111 @@ def test_smooth_runs_cut_at_corners_only() -> None:
     assert [len(r) for r in smooth_runs([stem, d], tolerance=math.radians(2.0))] == [2]
 
 
-def test_closed_loop_is_cut_where_it_is_farthest_from_its_end() -> None:
-    top, bottom = CANVAS + vec(0.0, 0.04), CANVAS
-    left = Arc(top, CANVAS + vec(-0.02, 0.02), bottom)
-    right = Arc(bottom, CANVAS + vec(0.02, 0.02), top)
-    parts = split_near_end([left, right], guard=1e-3)
-    assert [len(p) for p in parts] == [1, 1]
-    np.testing.assert_allclose(parts[0][-1].point(1.0), bottom, atol=1e-15)
-    open_run = bowl(CANVAS)
-    assert [[id(s) for s in p] for p in split_near_end(open_run, guard=1e-3)] == [[id(s) for s in open_run]]
-    # A single arc that nearly closes on itself is halved.
-    c, r = CANVAS, 0.02
-    nearly = Arc(c + vec(r, 0.0), c + vec(-r, 0.0), c + vec(r * math.cos(-0.02), r * math.sin(-0.02)))
-    assert len(split_near_end([nearly], guard=1e-3)) == 2
+# --- the profile ---------------------------------------------------------------------------------------------
+
+CHAIN_BREAKS = [0.0, 0.3, 0.6, 1.0]
+CHAIN_VELOCITIES = [0.0, 1.2, 0.5, 0.0]  # [1/s]
+CHAIN_LIMITS = [
+    PieceLimits(2.0, 10.0, 8.0, 300.0),
+    PieceLimits(1.2, 6.0, 6.0, 300.0),
+    PieceLimits(1.5, 10.0, 5.0, 200.0),
+]
 
 
-# --- the profile -----------------------------------------------------------------------------------------------
+def dense(prof: ChainedRuckigProfile, h: float = 1e-5) -> tuple[np.ndarray, np.ndarray]:
+    t = np.arange(0.0, prof.duration + h, h)
+    return t, np.array([prof.at(x) for x in t])
 
 
-@pytest.mark.parametrize("tau", [0.0, 0.03])
-def test_path_profile_is_consistent_rest_to_rest_and_jerk_bounded(tau: float) -> None:
-    s = np.linspace(0.0, 1.0, 401)
-    v = np.minimum(np.minimum(np.sqrt(2 * 8.0 * s), np.sqrt(2 * 8.0 * (1 - s))), 2.0 - 0.8 * np.sin(math.pi * s) ** 8)
-    prof = PathProfile(s, v, tau)
+def test_chained_profile_is_ruckig_pieces_joined_continuously_at_rest_at_both_ends() -> None:
+    prof = ChainedRuckigProfile(CHAIN_BREAKS, CHAIN_VELOCITIES, CHAIN_LIMITS)
     T = prof.duration
+    assert len(prof.pieces) == 3
+    t_start = 0.0
+    for i, p in enumerate(prof.pieces):
+        assert isinstance(p.trajectory, Trajectory) and p.duration == p.trajectory.duration > 0
+        assert p.start_time == pytest.approx(t_start, abs=1e-15)
+        assert (p.s_start, p.s_end) == (CHAIN_BREAKS[i], CHAIN_BREAKS[i + 1])
+        assert (p.v_start, p.v_end, p.limits) == (CHAIN_VELOCITIES[i], CHAIN_VELOCITIES[i + 1], CHAIN_LIMITS[i])
+        pos, vel, acc = p.trajectory.at_time(p.duration)  # each piece reaches its end state exactly
+        assert abs(pos[0] - p.s_end) < 1e-12 and abs(vel[0] - p.v_end) < 1e-12 and abs(acc[0]) < 1e-12
+        t_start += p.duration
+    assert T == pytest.approx(t_start, abs=1e-15)
+    np.testing.assert_array_equal(prof.breaks, CHAIN_BREAKS)
     assert prof.at(0.0) == (0.0, 0.0, 0.0) and prof.at(T) == (1.0, 0.0, 0.0) and prof.at(T + 1) == (1.0, 0.0, 0.0)
-    t = np.linspace(0.0, T, 40001)
-    pts = np.array([prof.at(x) for x in t])
-    np.testing.assert_allclose(np.column_stack(prof.sample(t)), pts, atol=1e-12)  # vectorised = scalar
+    assert prof.at(-1.0) == (0.0, 0.0, 0.0)
+    # At each join α and α̇ are continuous, α̈ is zero, and α̇ is the join velocity (not a stop).
+    for p, v in zip(prof.pieces[1:], CHAIN_VELOCITIES[1:-1], strict=True):
+        before, after = np.array(prof.at(p.start_time - 1e-9)), np.array(prof.at(p.start_time + 1e-9))
+        np.testing.assert_allclose(before[:2], after[:2], atol=1e-8)
+        assert before[1] == pytest.approx(v, abs=1e-6) and abs(before[2]) < 1e-6 and abs(after[2]) < 1e-6
+    # Just inside the ends the chain is at rest to first order.
+    for x in (1e-9, T - 1e-9):
+        assert abs(prof.at(x)[1]) < 1e-6 and abs(prof.at(x)[2]) < 1e-5
+    t, pts = dense(prof)
+    np.testing.assert_allclose(np.column_stack(prof.sample(t)), pts, atol=0)  # vectorised = scalar
     h = t[1] - t[0]
-    # Trapezoid rule on α̇: exact on each piece, off by ~|Δα̈|·h/8 across a jump of α̈ (τ = 0).
-    np.testing.assert_allclose(np.diff(pts[:, 0]) / h, 0.5 * (pts[1:, 1] + pts[:-1, 1]), atol=1e-6 if tau else 1e-4)
-    assert np.all(np.diff(pts[:, 0]) >= -1e-15) and np.all(pts[:, 1] >= -1e-12)
-    assert pts[:, 1].max() <= v.max() * (1 + 1e-9)
-    raw_acc = np.diff(v**2) / (2 * np.diff(s))
-    assert np.abs(pts[:, 2]).max() <= np.abs(raw_acc).max() * (1 + 1e-9)
-    if tau > 0:
-        np.testing.assert_allclose(np.diff(pts[:, 1]) / h, 0.5 * (pts[1:, 2] + pts[:-1, 2]), atol=1e-3)
-        jerk = np.abs(np.diff(pts[:, 2]) / h).max()
-        assert jerk <= (raw_acc.max() - raw_acc.min()) / tau * (1 + 1e-6)
-        assert abs(prof.at(1e-6)[2]) < 1e-3 and abs(prof.at(T - 1e-6)[2]) < 1e-3  # α̈ ramps in and out
-    stretched = PathProfile(s, v, tau, minimum_duration=2 * T)
-    assert stretched.duration == pytest.approx(2 * T) and not stretched.lengthened
-    assert stretched.at(T)[1] == pytest.approx(0.5 * prof.at(T / 2)[1])
+    np.testing.assert_allclose(np.diff(pts[:, 0]) / h, 0.5 * (pts[1:, 1] + pts[:-1, 1]), atol=1e-6)
+    np.testing.assert_allclose(np.diff(pts[:, 1]) / h, 0.5 * (pts[1:, 2] + pts[:-1, 2]), atol=1e-3)
+    assert np.all(np.diff(pts[:, 0]) >= -1e-15) and pts[:, 1].min() >= -1e-12  # never back along the path
+    # Each piece within its own limits.
+    jerk = np.diff(pts[:, 2]) / h
+    for p in prof.pieces:
+        inside = (t >= p.start_time) & (t <= p.start_time + p.duration)
+        lim = p.limits
+        assert pts[inside, 1].max() <= lim.velocity * (1 + 1e-9)
+        assert pts[inside, 2].max() <= lim.acceleration * (1 + 1e-9)
+        assert pts[inside, 2].min() >= -lim.deceleration * (1 + 1e-9)
+        assert np.abs(jerk[inside[1:] & inside[:-1]]).max() <= lim.jerk * (1 + 1e-6)
 
 
-def test_path_profile_rejects_a_stop_inside() -> None:
-    s = np.linspace(0.0, 1.0, 5)
-    with pytest.raises(ProfileError, match="never zero at two neighbours"):
-        PathProfile(s, np.array([0.0, 1.0, 0.0, 0.0, 0.0]))
+def test_chained_profile_stretched_to_a_requested_duration_scales_its_limits() -> None:
+    fast = ChainedRuckigProfile(CHAIN_BREAKS, CHAIN_VELOCITIES, CHAIN_LIMITS)
+    T = fast.duration
+    slow = ChainedRuckigProfile(CHAIN_BREAKS, CHAIN_VELOCITIES, CHAIN_LIMITS, minimum_duration=2 * T)
+    assert slow.duration == pytest.approx(2 * T, abs=1e-9) and not slow.lengthened
+    assert slow.natural_duration == pytest.approx(T, abs=1e-12) and slow.time_scale == pytest.approx(0.5)
+    for p, q in zip(slow.pieces, fast.pieces, strict=True):
+        assert p.duration == pytest.approx(2 * q.duration, rel=1e-9)
+        assert p.limits.velocity == pytest.approx(q.limits.velocity / 2) and p.v_start == pytest.approx(q.v_start / 2)
+        assert p.limits.acceleration == pytest.approx(q.limits.acceleration / 4)
+        assert p.limits.jerk == pytest.approx(q.limits.jerk / 8)
+    for x in np.linspace(0.0, T, 17):
+        a_fast, v_fast, acc_fast = fast.at(x)
+        a_slow, v_slow, acc_slow = slow.at(2 * x)
+        assert a_slow == pytest.approx(a_fast, abs=1e-9) and v_slow == pytest.approx(v_fast / 2, abs=1e-9)
+        assert acc_slow == pytest.approx(acc_fast / 4, abs=1e-8)
+    rushed = ChainedRuckigProfile(CHAIN_BREAKS, CHAIN_VELOCITIES, CHAIN_LIMITS, minimum_duration=T / 2)
+    assert rushed.lengthened and rushed.duration == pytest.approx(T, abs=1e-12)
+    slowed = ChainedRuckigProfile(CHAIN_BREAKS, CHAIN_VELOCITIES, CHAIN_LIMITS, slowdown=1.5)
+    assert slowed.duration == pytest.approx(1.5 * T, rel=1e-9) and slowed.requested_duration is None
+
+
+def test_chained_profile_rejects_bad_chains() -> None:
+    with pytest.raises(ProfileError, match="zero at both ends"):
+        ChainedRuckigProfile(CHAIN_BREAKS, [0.0, 1.2, 0.5, 0.1], CHAIN_LIMITS)
+    with pytest.raises(ProfileError, match="increase strictly"):
+        ChainedRuckigProfile([0.0, 0.6, 0.3, 1.0], CHAIN_VELOCITIES, CHAIN_LIMITS)
+    with pytest.raises(ProfileError, match="n = 2 piece limits"):
+        ChainedRuckigProfile(CHAIN_BREAKS, CHAIN_VELOCITIES, CHAIN_LIMITS[:2])
+    # Braking from 1.2 to 0.5 1/s takes more than 0.01 of the path under these limits: Ruckig has no profile.
+    with pytest.raises(ProfileError, match="piece 1 of 3") as info:
+        ChainedRuckigProfile([0.0, 0.3, 0.31, 1.0], CHAIN_VELOCITIES, CHAIN_LIMITS)
+    assert info.value.piece == 1
+    with pytest.raises(ConfigError, match="minimum_duration"):
+        ChainedRuckigProfile(CHAIN_BREAKS, CHAIN_VELOCITIES, CHAIN_LIMITS, minimum_duration=-1.0)
+
+
+def test_change_distance_is_enough_for_ruckig() -> None:
+    rng = np.random.default_rng(3)
+    for _ in range(300):
+        v0, v1 = rng.uniform(0.0, 2.0, 2)
+        lim = PieceLimits(2.0, rng.uniform(1.0, 20.0), rng.uniform(1.0, 20.0), rng.uniform(20.0, 2000.0))
+        d = change_distance(v0, v1, lim.acceleration if v1 > v0 else lim.deceleration, lim.jerk)
+        traj = plan_piece(0.2, 0.2 + d * (1 + 1e-7), v0, v1, lim)
+        assert traj.duration > 0
+    assert change_distance(1.0, 0.5, 5.0, 100.0) == pytest.approx(0.75 * (0.5 / 5.0 + 5.0 / 100.0))
+    assert change_distance(1.0, 1.1, 5.0, 100.0) == pytest.approx(1.05 * 2 * math.sqrt(0.1 / 100.0))
 
 
 def test_fastest_velocity_matches_the_closed_form_trapezoid() -> None:
@@ -168,7 +242,8 @@ def test_fastest_velocity_matches_the_closed_form_trapezoid() -> None:
     s = np.linspace(0.0, 1.0, 2001)
     a = np.tile([1.0, -1.0], (len(s), 1))
     x = fastest_velocity(s, a, np.zeros_like(a), np.full_like(a, A), np.full(len(s), V * V))
-    assert PathProfile(s, np.sqrt(x)).duration == pytest.approx(1 / V + V / A, rel=2e-3)
+    v = np.sqrt(x)
+    assert float(np.sum(2 * np.diff(s) / (v[:-1] + v[1:]))) == pytest.approx(1 / V + V / A, rel=2e-3)
     assert x.max() == pytest.approx(V * V)
 
 
@@ -202,6 +277,42 @@ def test_stroke_past_the_singular_pose_keeps_every_joint_within_its_limits(
     assert on_line > 2.0 * near_singular
     uniform = sum(time_linear_uniform(seg, kin.ipk, kin.jacobian, lab_arm, settings).duration for seg in (lead, arc))
     assert move.duration < 0.8 * uniform
+    # The slow stretch has pieces of its own: the piece over the stretched pose has the lowest α̇ limit, well below
+    # that of the lead-in line's pieces.
+    pieces = move.profile.pieces
+    assert len(pieces) >= 3
+    mid = (chain.joins[0] + 1) / 2
+    slow = next(p for p in pieces if p.s_start <= mid <= p.s_end)
+    assert slow.limits.velocity == min(p.limits.velocity for p in pieces)
+    assert max(p.limits.velocity for p in pieces if p.s_end <= chain.joins[0]) > 2.0 * slow.limits.velocity
+    assert max(move.limits.peaks.values()) <= 1.0 + 1e-3
+
+
+def test_an_excess_found_by_the_check_tightens_the_limits_or_slows_the_move(
+    lab_arm: Robot, kin: AnalyticKinematics, settings: TimingSettings, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    seg = Arc(CANVAS, CANVAS + vec(0.02, 0.02), CANVAS + vec(0.0, 0.04))
+    base = time_linear(seg, kin.ipk, kin.jacobian, lab_arm, settings)
+    assert base.limits.rounds == 1 and base.limits.slowdown == 1.0
+    real = path_timing.usage
+    calls: list[int] = []
+
+    def inflated(*args: object, every: bool) -> tuple[np.ndarray, list[str]]:
+        share, names = real(*args)  # type: ignore[arg-type]
+        calls.append(1)
+        return (share * 1.05 if every or len(calls) == 1 else share), names
+
+    # Once: the limits are tightened around the excess and the chain planned again, a little slower.
+    monkeypatch.setattr(path_timing, "usage", functools.partial(inflated, every=False))
+    once = time_linear(seg, kin.ipk, kin.jacobian, lab_arm, settings)
+    assert once.limits.rounds == 2 and once.limits.slowdown == 1.0
+    assert base.duration < once.duration < 1.06 * base.duration
+    # Always (an excess tightening does not reduce): time is stretched uniformly instead.
+    calls.clear()
+    monkeypatch.setattr(path_timing, "usage", functools.partial(inflated, every=True))
+    always = time_linear(seg, kin.ipk, kin.jacobian, lab_arm, settings)
+    assert always.limits.slowdown > 1.0 and always.duration > base.duration
+    assert always.profile.time_scale == pytest.approx(1.0 / always.limits.slowdown)
 
 
 def test_grid_samples_both_sides_of_every_join(settings: TimingSettings) -> None:
@@ -213,11 +324,35 @@ def test_grid_samples_both_sides_of_every_join(settings: TimingSettings) -> None
     assert np.diff(s).max() * chain.length <= 5e-4 + 1e-12
 
 
+def test_every_move_is_a_chain_of_ruckig_pieces(
+    lab_arm: Robot, kin: AnalyticKinematics, settings: TimingSettings
+) -> None:
+    moves = timed_plan("FIBO", lab_arm, kin, settings)
+    for m in moves:
+        prof = m.motion.profile
+        assert isinstance(prof, ChainedRuckigProfile)
+        pieces = prof.pieces
+        assert pieces[0].s_start == 0.0 and pieces[-1].s_end == 1.0
+        assert pieces[0].v_start == 0.0 and pieces[-1].v_end == 0.0  # at rest at both ends
+        assert prof.at(0.0) == (0.0, 0.0, 0.0) and prof.at(prof.duration) == (1.0, 0.0, 0.0)
+        for p, q in itertools.pairwise(pieces):
+            assert isinstance(p.trajectory, Trajectory) and p.duration == p.trajectory.duration > 0
+            assert p.s_end == q.s_start and p.v_end == q.v_start
+            assert q.start_time == pytest.approx(p.start_time + p.duration, abs=1e-12)
+            end, start = p.trajectory.at_time(p.duration), q.trajectory.at_time(0.0)
+            assert abs(end[0][0] - start[0][0]) < 1e-12 and abs(end[1][0] - start[1][0]) < 1e-12  # α, α̇
+            assert abs(end[2][0]) < 1e-9 and start[2][0] == 0.0  # α̈ = 0 at the join
+        assert prof.duration == pytest.approx(pieces[-1].start_time + pieces[-1].duration, abs=1e-12)
+        if m.kind == "draw" and getattr(m.motion.path, "joins", ()):  # B's bowls, the O: the limit varies
+            assert len(pieces) >= 3 and min(p.v_start for p in pieces[1:]) > 0  # no stop at a join
+        assert max(m.motion.limits.peaks.values()) <= 1.0 + 1e-3
+
+
 @pytest.mark.parametrize("text", ["B", "O"])
 def test_smooth_stretches_are_drawn_without_a_stop(
     lab_arm: Robot, kin: AnalyticKinematics, settings: TimingSettings, text: str
 ) -> None:
-    draws = [m for m in timed_plan(text, lab_arm, kin, settings, proximity_guard=None) if m.kind == "draw"]
+    draws = [m for m in timed_plan(text, lab_arm, kin, settings) if m.kind == "draw"]
     job = drawing.prepare(text)
     assert len(draws) == sum(len(smooth_runs(ws.segments)) for ws in job.strokes)  # one move per smooth stretch
     assert len(draws) == {"B": 3, "O": 1}[text]
@@ -251,20 +386,6 @@ def test_faster_than_one_uniform_profile_per_segment(
 # --- closed loop -----------------------------------------------------------------------------------------------
 
 
-class LeavingProximity(ProximityDetector):
-    """Reports a via point only once the pen has been more than 2ε away from it: a closed loop can be one move."""
-
-    def set_target(self, p_f: np.ndarray, q_f: np.ndarray | None = None) -> None:
-        super().set_target(p_f, q_f)
-        self._armed = False
-
-    def check(self, p: np.ndarray, q: np.ndarray) -> bool:
-        if not self._armed:
-            self._armed = self.distance(p, q) > 2 * self.epsilon
-            return False
-        return super().check(p, q)
-
-
 def draw(tmp: Path, text: str, ik: str = "analytic") -> tuple[dict, object]:
     assert main(["draw", text, "--ik", ik, "--out", str(tmp)]) == 0
     return json.loads((tmp / "report.json").read_text()), read_trace(tmp / "trace.csv")
@@ -279,9 +400,7 @@ def test_closed_loop_draw_of_o_keeps_the_budgets(tmp_path: Path, ik: str) -> Non
     assert 1.2 < report["pen_down_s"] < 1.9  # [s] two half circles, 0.126 m in all, at up to 0.1 m/s
 
 
-def test_closed_loop_o_in_one_move_does_not_stop(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(drawing, "build_plan", functools.partial(build_plan, proximity_guard=None))
-    monkeypatch.setattr(drawing, "ProximityDetector", LeavingProximity)
+def test_closed_loop_o_in_one_move_does_not_stop(tmp_path: Path) -> None:
     report, trace = draw(tmp_path, "O")
     assert report["ok"], report["violations"]
     down = np.flatnonzero(trace.state == "DRAW")  # type: ignore[attr-defined]
@@ -292,6 +411,19 @@ def test_closed_loop_o_in_one_move_does_not_stop(tmp_path: Path, monkeypatch: py
     # Measured, the pen never slows below 60 % of its top speed between the first and the last tenth of the loop.
     assert speed[inner].min() >= 0.6 * speed.max()
     assert report["pen_down_s"] < 1.55
+
+
+def test_pen_down_time_within_a_quarter_of_the_time_optimal_bound() -> None:
+    pytest.importorskip("toppra")
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    try:
+        import bench_timing
+    finally:
+        sys.path.pop(0)
+    res = bench_timing.run("FIBO")
+    assert res["total"]["ratio"] <= 1.25, bench_timing.markdown(res)
+    assert max(r["ratio"] for r in res["letters"].values()) <= 1.25, bench_timing.markdown(res)
+    assert res["total"]["ratio"] >= 1.0  # the bound is a bound
 
 
 def test_benchmark_skips_cleanly_without_toppra(monkeypatch: pytest.MonkeyPatch) -> None:
