@@ -7,7 +7,6 @@ and moves them in only when all are written, so that a failure never leaves half
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import os
 import shutil
@@ -88,8 +87,7 @@ class Job:
 def timing_settings(config: dict[str, Any]) -> tuple[TimingSettings, float]:
     """The timing settings of the config's ``trajectory`` section, and its travel speed [m/s]."""
     section = config["trajectory"]
-    names = [f.name for f in dataclasses.fields(TimingSettings)]
-    return TimingSettings(**{k: section[k] for k in names}), float(section["travel_speed"])
+    return TimingSettings.from_mapping(section), float(section["travel_speed"])
 
 
 def planner(config: dict[str, Any], robot: Robot, canvas: Canvas) -> tuple[Sampler, np.ndarray]:
@@ -133,7 +131,7 @@ def prepare(
     glyphs = load_glyphs([LETTERS_DIR, *(letters_dirs or [])])
     strokes = layout(text, glyphs, canvas)
     p_home = ForwardKinematics(robot).position(robot.q_home)
-    moves = build_plan(strokes, canvas.normal, canvas.lift, p_home, proximity_guard=None)
+    moves = build_plan(strokes, canvas.normal, canvas.lift, p_home)
     sampler, q_start = planner(config, robot, canvas)
     timed = time_plan(moves, sampler, robot, *timing_settings(config), q_start=q_start)
     Faults.from_mapping(config["faults"]).check(
@@ -170,7 +168,7 @@ def prepare_segments(
         if off > 1e-9:
             raise ConfigError(f"stroke {ws.stroke} is {off * 1e3:.3f} mm off the canvas plane; strokes lie on it")
     p_home = ForwardKinematics(robot).position(robot.q_home)
-    moves = build_plan(world, canvas.normal, canvas.lift, p_home, proximity_guard=None)
+    moves = build_plan(world, canvas.normal, canvas.lift, p_home)
     sampler, q_start = planner(config, robot, canvas)
     timed = time_plan(moves, sampler, robot, *timing_settings(config), q_start=q_start)
     return Job(text, config, robot, canvas, world, timed, config["ik"]["backend"], q_start)

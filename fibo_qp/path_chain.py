@@ -11,9 +11,7 @@ on each segment: segment i covers s ∈ [b_i, b_{i+1}] with b_i = σ_i / L, and 
 its local parameter, p(s) = p_i(u), p′(s) = p_i′(u)·L/L_i, p″(s) = p_i″(u)·(L/L_i)². p′ is continuous across a
 tangent-continuous join; p″ (the curvature) may jump there, from a line into an arc.
 
-:func:`split_near_end` guards the proximity detector: a move's end is detected as the pen coming within ε of its
-end point, so a move must not pass near its own end point before it gets there (a closed loop such as "O" starts
-where it ends). Such runs are cut in two where they are farthest from their end point.
+A closed loop (an "O") is one run: the proximity detector reports its end only once the pen has left it.
 """
 
 from __future__ import annotations
@@ -25,7 +23,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from fibo_qp.path import Arc, Line, Segment
+from fibo_qp.path import Segment
 
 TANGENT_TOLERANCE = math.radians(0.5)
 """Largest angle [rad] between the tangents of two segments at a join for the join to count as smooth.
@@ -140,53 +138,3 @@ class PathChain:
 def as_path(segments: Sequence[Segment]) -> Segment | PathChain:
     """One segment as itself (already at constant speed), several as a :class:`PathChain`."""
     return segments[0] if len(segments) == 1 else PathChain(segments)
-
-
-def halve(segment: Segment) -> tuple[Segment, Segment]:
-    """Cut a segment at its middle into two of the same kind."""
-    mid = segment.point(0.5)
-    if isinstance(segment, Line):
-        return Line(segment.start, mid), Line(mid, segment.end)
-    if isinstance(segment, Arc):
-        first = Arc(segment.point(0.0), segment.point(0.25), mid)
-        return first, Arc(mid, segment.point(0.75), segment.point(1.0))
-    raise TypeError(f"cannot cut a {type(segment).__name__} in two")
-
-
-def passes_near_end(segments: Sequence[Segment], guard: float) -> bool:
-    """Whether the run comes within ``guard`` [m] of its end point while still more than 2·guard of path away."""
-    end = np.asarray(segments[-1].point(1.0), dtype=float)
-    remaining = math.fsum(s.length for s in segments)
-    step = guard / 4.0
-    for seg in segments:
-        n = max(1, math.ceil(seg.length / step))
-        for k in range(n):
-            u = k / n
-            if remaining - u * seg.length > 2.0 * guard and np.linalg.norm(seg.point(u) - end) <= guard:
-                return True
-        remaining -= seg.length
-    return False
-
-
-def split_near_end(segments: Sequence[Segment], guard: float) -> list[list[Segment]]:
-    """Cut a run until no part passes near its own end point (see :func:`passes_near_end`).
-
-    A run is cut at the join farthest from its end point; a single segment is cut at its middle.
-
-    Args:
-        segments: A run of segments.
-        guard: Clearance [m] a part must keep from its end point (well above the proximity tolerance plus the
-            tracking error).
-
-    Returns:
-        The parts, in order, covering the run.
-    """
-    if not passes_near_end(segments, guard):
-        return [list(segments)]
-    if len(segments) == 1:
-        parts: list[list[Segment]] = [[p] for p in halve(segments[0])]
-    else:
-        end = np.asarray(segments[-1].point(1.0), dtype=float)
-        far = max(range(1, len(segments)), key=lambda i: float(np.linalg.norm(segments[i].point(0.0) - end)))
-        parts = [list(segments[:far]), list(segments[far:])]
-    return [q for part in parts for q in split_near_end(part, guard)]

@@ -8,11 +8,8 @@ straight line), so the clearance is kept along the whole move.
 A stroke is drawn as one move per smooth run (:func:`fibo_qp.path_chain.smooth_runs`): consecutive segments whose
 tangents agree within ``tangent_tolerance`` (0.5° by default) form one :class:`~fibo_qp.path_chain.PathChain`
 followed with one α profile, so the pen does not stop at their joins. At a corner it stops: every move ends at
-rest on its via point. It also stops where a run would pass within ``proximity_guard`` of its own end point before
-reaching it (a closed loop such as "O" starts where it ends): the proximity detector would report the via point
-reached there, so such a run is cut in two where it is farthest from its end (:func:`~fibo_qp.path_chain.
-split_near_end`). ``proximity_guard=None`` keeps closed loops whole, for a detector that only reports a via point
-once the move has left it.
+rest on its via point. A closed loop such as "O" is one move too: the proximity detector reports its end only once
+the pen has left it (:class:`~fibo_qp.scheduling.proximity.ProximityDetector`).
 """
 
 from __future__ import annotations
@@ -26,13 +23,12 @@ import numpy as np
 from fibo_qp.errors import FiboQPError, ReachabilityError
 from fibo_qp.kinematics.analytic import AnalyticKinematics
 from fibo_qp.path import Arc, Line
-from fibo_qp.path_chain import TANGENT_TOLERANCE, as_path, smooth_runs, split_near_end
+from fibo_qp.path_chain import TANGENT_TOLERANCE, as_path, smooth_runs
 from fibo_qp.robot import Robot
 from fibo_qp.timing import JointPathSamples, TimingSettings, path_grid, sample_joint_path, time_samples
 from fibo_qp.trajectory import LinearMove, PathLike, TrajectoryError
 
 KINDS = ("travel", "lower", "draw", "raise", "home")
-PROXIMITY_GUARD = 1e-3
 """Clearance [m] a draw move keeps from its own end point until it gets there: well above the proximity tolerance
 ε (0.1 mm) plus the path error budget (0.3 mm)."""
 
@@ -79,7 +75,6 @@ def build_plan(
     p_home: np.ndarray,
     *,
     tangent_tolerance: float = TANGENT_TOLERANCE,
-    proximity_guard: float | None = PROXIMITY_GUARD,
 ) -> list[Move]:
     """The moves that draw ``strokes`` (laid out on the canvas, see :func:`fibo_qp.scheduling.letters.layout`).
 
@@ -89,8 +84,6 @@ def build_plan(
         lift: Pen retreat from the plane between strokes [m].
         p_home: Pen position at home [m, world]; the plan starts and ends there.
         tangent_tolerance: Largest tangent angle [rad] at a join drawn without a stop.
-        proximity_guard: Clearance [m] a draw move keeps from its end point until it gets there (module
-            docstring); ``None`` to keep closed loops as one move.
     """
     up = lift * np.asarray(normal, dtype=float)
     moves: list[Move] = []
@@ -102,9 +95,9 @@ def build_plan(
         if np.linalg.norm(above - here) > 1e-9:
             moves.append(Move("travel", Line(here, above), ws.letter, ws.stroke))
         moves.append(Move("lower", Line(above, first), ws.letter, ws.stroke))
-        for run in smooth_runs(ws.segments, tangent_tolerance):
-            parts = [run] if proximity_guard is None else split_near_end(run, proximity_guard)
-            moves.extend(Move("draw", as_path(part), ws.letter, ws.stroke) for part in parts)
+        moves.extend(
+            Move("draw", as_path(run), ws.letter, ws.stroke) for run in smooth_runs(ws.segments, tangent_tolerance)
+        )
         here = last + up
         moves.append(Move("raise", Line(last, here), ws.letter, ws.stroke))
     if np.linalg.norm(here - p_home) > 1e-9:
