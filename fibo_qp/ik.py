@@ -242,10 +242,10 @@ class QPInverseKinematics:
     def set_target(self, p: np.ndarray) -> None:
         """Set the task targets for the pen target ``p`` [m, world], shape (3,), at the current q_r."""
         self._target_pos[:] = p
-        if self._held_quat is None:
-            mujoco.mju_mat2Quat(self._target_quat, self._site_xmat)
-        else:
+        if self._held_quat is not None:
             self._target_quat[:] = self._held_quat
+        elif self.settings.orientation_cost > 0:  # with no orientation cost the attitude target does not matter
+            mujoco.mju_mat2Quat(self._target_quat, self._site_xmat)
         if self._plane_on:
             plane = self.plane_task
             plane.target_distance = float(plane.normal @ p) - plane.offset
