@@ -25,9 +25,9 @@ import numpy as np
 from ruckig import InputParameter, Result, Ruckig, RuckigError, Trajectory
 
 from fibo_qp.errors import ConfigError, FiboQPError
+from fibo_qp.trajectory import is_lengthened
 
 _END_TOL = 1e-9  # α and α̇ [1/s] (relative above 1) a piece's profile must reach its end state within
-_DURATION_TOL = 1e-6  # a profile longer than requested by more than this fraction (or 1 ns) was lengthened
 _RUCKIG = Ruckig(1)  # offline: calculate only, no delta_time
 
 
@@ -229,10 +229,7 @@ class ChainedRuckigProfile:
     @property
     def lengthened(self) -> bool:
         """True when a duration was requested and the limits made the profile longer than that."""
-        return (
-            self.requested_duration is not None
-            and self.duration > self.requested_duration * (1.0 + _DURATION_TOL) + 1e-9
-        )
+        return is_lengthened(self.duration, self.requested_duration)
 
     def at(self, t: float) -> tuple[float, float, float]:
         """(α, α̇ [1/s], α̈ [1/s²]) at time ``t`` [s]; (0, 0, 0) for t ≤ 0 and exactly (1, 0, 0) for t ≥ T."""

@@ -167,10 +167,7 @@ class AlphaProfile:
     @property
     def lengthened(self) -> bool:
         """True when a duration was requested and the limits made the profile longer than that."""
-        return (
-            self.requested_duration is not None
-            and self.duration > self.requested_duration * (1.0 + _DURATION_TOL) + 1e-9
-        )
+        return is_lengthened(self.duration, self.requested_duration)
 
     def at(self, t: float) -> tuple[float, float, float]:
         """(α, α̇ [1/s], α̈ [1/s²]) at time ``t`` [s]; (0, 0, 0) for t ≤ 0 and exactly (1, 0, 0) for t ≥ T."""
@@ -182,7 +179,33 @@ class AlphaProfile:
         return pos[0], vel[0], acc[0]
 
 
-class LinearMove:
+def is_lengthened(duration: float, requested: float | None) -> bool:
+    """Whether a profile of ``duration`` [s] is longer than ``requested`` [s] beyond rounding (1e-6 relative)."""
+    return requested is not None and duration > requested * (1.0 + _DURATION_TOL) + 1e-9
+
+
+class _TimedMove:
+    """What every move has from its α profile: its duration and whether a requested one was lengthened."""
+
+    profile: Profile
+
+    @property
+    def duration(self) -> float:
+        """Duration [s]."""
+        return self.profile.duration
+
+    @property
+    def requested_duration(self) -> float | None:
+        """The duration asked for [s], or ``None``."""
+        return self.profile.requested_duration
+
+    @property
+    def lengthened(self) -> bool:
+        """True when the requested duration was too short for the limits and the move takes longer."""
+        return self.profile.lengthened
+
+
+class LinearMove(_TimedMove):
     """Linear (task-space) mode: the pen follows ``path`` with p_r = p(α(t)).
 
     Args:
@@ -205,21 +228,6 @@ class LinearMove:
         self.end = np.array(path.point(1.0), dtype=float)
         self.limits = limits
 
-    @property
-    def duration(self) -> float:
-        """Duration [s]."""
-        return self.profile.duration
-
-    @property
-    def requested_duration(self) -> float | None:
-        """The duration asked for [s], or ``None``."""
-        return self.profile.requested_duration
-
-    @property
-    def lengthened(self) -> bool:
-        """True when the requested duration was too short for the limits and the move takes longer."""
-        return self.profile.lengthened
-
     def reference(self, t: float) -> TaskState:
         """The pen reference at ``t`` [s]: p_r = p(α) [m], ṗ_r = p′(α)·α̇ [m/s]."""
         a, da, _ = self.profile.at(t)
@@ -233,7 +241,7 @@ class LinearMove:
         return self.path.d2(a) * (da * da) + self.path.d1(a) * dda
 
 
-class JointMove:
+class JointMove(_TimedMove):
     """Joint mode: q_r = (1 − α)·q_i + α·q_f, a straight line in joint space.
 
     Args:
@@ -259,21 +267,6 @@ class JointMove:
         self.delta = self.end - self.start
         self.profile = profile
         self.limits = limits
-
-    @property
-    def duration(self) -> float:
-        """Duration [s]."""
-        return self.profile.duration
-
-    @property
-    def requested_duration(self) -> float | None:
-        """The duration asked for [s], or ``None``."""
-        return self.profile.requested_duration
-
-    @property
-    def lengthened(self) -> bool:
-        """True when the requested duration was too short for the limits and the move takes longer."""
-        return self.profile.lengthened
 
     def reference(self, t: float) -> JointTrajectoryPoint:
         """The joint reference at ``t`` [s]: q_r [rad] and q̇_r = α̇·(q_f − q_i) [rad/s]."""
