@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from fibo_qp.errors import ReachabilityError
 from fibo_qp.kinematics import AnalyticKinematics, ForwardKinematics, KinematicsServer
@@ -117,3 +119,40 @@ def test_server_modes(lab_arm: Robot, kin: AnalyticKinematics) -> None:
     np.testing.assert_allclose(point.dq, 0.0, atol=1e-6)  # and no motion is needed [rad/s]
     with pytest.raises(ValueError, match="mode must be one of"):
         KinematicsServer(lab_arm, "sideways")
+
+
+# --- property-based: round trips over the whole workspace ------------------------------------------------------
+
+_LAB = Robot.load("lab_arm")
+_KIN = AnalyticKinematics(_LAB)
+
+
+@settings(max_examples=300, deadline=None, derandomize=True)
+@given(
+    yaw=st.floats(-3.0, 3.0),
+    radius=st.floats(0.0, 1.0),  # fraction of the way from the closest to the farthest reach
+    elevation=st.floats(-1.5, 1.5),  # angle of the pen seen from the shoulder [rad]
+    branch=st.sampled_from(["up", "down"]),
+)
+def test_ipk_fpk_round_trip_anywhere_in_reach(yaw: float, radius: float, elevation: float, branch: str) -> None:
+    """Any point the arm can reach (in front of the yaw axis) comes back from IPK∘FPK to 1e-9 m."""
+    k = _KIN
+    d = k.reach_min + 1e-6 + radius * (k.reach_max - k.reach_min - 2e-6)  # shoulder-to-pen distance [m]
+    r = k.a0 + d * np.cos(elevation)
+    if r < 1e-3:
+        return  # on the yaw axis: joint_1 is undetermined
+    p = np.array([r * np.cos(yaw), r * np.sin(yaw), k.h + d * np.sin(elevation)])
+    q = k.ipk(p, branch=branch)
+    np.testing.assert_allclose(k.position(q), p, atol=1e-9)
+    assert (q[2] <= 0) if branch == "up" else (q[2] >= 0)
+
+
+@settings(max_examples=200, deadline=None, derandomize=True)
+@given(q=st.tuples(*[st.floats(-3.1, 3.1)] * 3), v=st.tuples(*[st.floats(-1.0, 1.0)] * 3))
+def test_ivk_inverts_fvk_away_from_singularities(q: tuple[float, ...], v: tuple[float, ...]) -> None:
+    """Where J is well conditioned, IVK(q, J·q̇) returns q̇."""
+    qa, dq = np.array(q), np.array(v)
+    res = _KIN.ivk(qa, _KIN.jacobian(qa) @ dq)
+    if res.damped:
+        return
+    np.testing.assert_allclose(res.dq, dq, atol=1e-6 / max(res.sigma_min, 1e-3))
