@@ -37,6 +37,12 @@ from fibo_qp.trace import write_trace_csv
 from fibo_qp.tracker import Tracker, per_joint
 
 
+STROKE_SPACING = 2e-4
+"""Spacing [m] of the points of ``strokes.json`` (the contract allows up to 1 mm): the chord of an arc then strays
+from it by at most spacing²/(8·radius), 0.25 µm on a 20 mm radius, so path errors measured against these points
+are the pen's, not the polyline's (at 1 mm spacing the chords alone would add up to 6 µm)."""
+
+
 @dataclass
 class Job:
     """A prepared drawing: everything checked and timed, nothing moved yet.
@@ -78,7 +84,7 @@ class Job:
             },
             "canvas": self.canvas.as_dict(),
             "strokes": [
-                {"letter": ws.letter, "stroke": ws.stroke, "points": stroke_points(ws, 0.001).tolist()}
+                {"letter": ws.letter, "stroke": ws.stroke, "points": stroke_points(ws, STROKE_SPACING).tolist()}
                 for ws in self.strokes
             ],
         }
