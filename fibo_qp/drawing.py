@@ -36,7 +36,6 @@ from fibo_qp.timing import TimingSettings
 from fibo_qp.trace import write_trace_csv
 from fibo_qp.tracker import Tracker, per_joint
 
-
 STROKE_SPACING = 2e-4
 """Spacing [m] of the points of ``strokes.json`` (the contract allows up to 1 mm): the chord of an arc then strays
 from it by at most spacing²/(8·radius), 0.25 µm on a 20 mm radius, so path errors measured against these points
@@ -293,6 +292,7 @@ def report_for(job: Job, result: SimResult, strokes_doc: dict[str, Any]) -> dict
         lengthened=lengthened,
         limits=ReportLimits(**job.config["report"]),
     )
+    report["ik_limited_steps"] = result.ik_limited_steps
     report["max_pen_axis_error_deg"] = None
     if job.config["ik"]["axis_cost"] > 0:
         from fibo_qp.kinematics.numeric import pen_axis_errors

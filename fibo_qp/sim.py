@@ -72,6 +72,8 @@ class SimResult:
         ik_step_s: Wall-clock time of each IK step [s].
         clipped_ticks: Per joint, ticks whose command the tracker clipped to the velocity limit.
         move_times: Per move: (index, kind, letter, stroke, start time, end time) [s].
+        ik_limited_steps: IK steps on which the QP's joint velocity bound, and its range bound, was active
+            (zeros for the analytic backend, which has no bounds).
     """
 
     trace: Trace
@@ -81,6 +83,7 @@ class SimResult:
     ik_step_s: np.ndarray
     clipped_ticks: np.ndarray
     move_times: list[tuple[int, str, str, int, float, float]] = field(default_factory=list)
+    ik_limited_steps: dict[str, int] = field(default_factory=dict)
 
     @property
     def duration(self) -> float:
@@ -309,4 +312,8 @@ class Simulation:
             ik_step_s=np.array(ik_times),
             clipped_ticks=self.tracker.clipped_ticks.copy(),
             move_times=move_times,
+            ik_limited_steps={
+                "velocity": int(getattr(self.ik, "velocity_limited_steps", 0)),
+                "range": int(getattr(self.ik, "range_limited_steps", 0)),
+            },
         )

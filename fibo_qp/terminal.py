@@ -98,6 +98,12 @@ def print_report(report: dict[str, Any], out_dir: Path, console: Console | None 
     console.print(pen)
     for line in report["violations"]:
         console.print(f"{bad}violation:[/] {escape(line)}")
+    limited = report.get("ik_limited_steps", {})
+    if limited.get("velocity", 0) or limited.get("range", 0):
+        console.print(
+            f"the QP's joint velocity bound was active on {limited['velocity']} IK step(s), its range bound on "
+            f"{limited['range']}: the timing asked more than the joints give"
+        )
     if report["lengthened_moves"]:
         console.print(f"{len(report['lengthened_moves'])} move(s) lengthened to respect the joint limits")
     verdict = f"{good}ok[/]" if report["ok"] else f"{bad}violations found[/]"
