@@ -27,3 +27,17 @@ def test_line_and_half_circle(ik: str) -> None:
     # Both strokes were drawn pen-down, for about as long as their length at no more than the pen speed allows.
     assert report["stroke_time_s"][":0"] >= 0.04 / 0.1
     assert report["stroke_time_s"][":1"] >= np.pi * 0.02 / 0.1
+
+
+def test_qp_velocity_bound_counted_when_it_binds() -> None:
+    """Timing uses the full limits; a QP allowed only half of them binds, and the report says where."""
+    line = Line(np.array([0.17, -0.04, 0.0]), np.array([0.17, 0.0, 0.0]))
+    overrides = {"ik": {"backend": "qp", "velocity_limit_scale": 0.5}}
+    job = prepare_segments([[line]], overrides=overrides)
+    result = run(job)
+    report = report_for(job, result, job.strokes_doc())
+    assert report["ik_limited_steps"]["velocity"] > 50
+    nominal = prepare_segments([[line]], overrides={"ik": {"backend": "qp"}})
+    nominal_report = report_for(nominal, run(nominal), nominal.strokes_doc())
+    assert nominal_report["ik_limited_steps"] == {"velocity": 0, "range": 0}
+    assert report["max_path_error_mm"] > nominal_report["max_path_error_mm"]
