@@ -39,8 +39,8 @@ KEYS: dict[str, str] = {
 }
 
 
-def _fmt(value: Any) -> str:
-    """A value as it would be written in YAML, numbers in short form."""
+def format_value(value: Any) -> str:
+    """A value as it would be written in YAML, numbers in short form (for error messages)."""
     if isinstance(value, np.ndarray):
         value = value.tolist()
     if isinstance(value, (list, tuple)):
@@ -49,7 +49,12 @@ def _fmt(value: Any) -> str:
         return f"{value:.6g}"
     if isinstance(value, str):
         return repr(value)
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{k}: {_fmt(v)}" for k, v in value.items()) + "}"
     return str(value)
+
+
+_fmt = format_value
 
 
 def _is_real(x: Any) -> bool:

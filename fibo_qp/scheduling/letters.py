@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from fibo_qp.canvas import Canvas
+from fibo_qp.canvas import Canvas, format_value
 from fibo_qp.errors import LetterError
 from fibo_qp.path import Arc, Line, Segment, sample
 
@@ -127,25 +127,12 @@ class _UniqueKeyLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep=deep)
 
 
-def _fmt(value: Any) -> str:
-    """A value as it would be written in YAML, numbers in short form."""
-    if isinstance(value, (list, tuple)):
-        return "[" + ", ".join(_fmt(x) for x in value) + "]"
-    if isinstance(value, float):
-        return f"{value:.6g}"
-    if isinstance(value, str):
-        return repr(value)
-    if isinstance(value, dict):
-        return "{" + ", ".join(f"{k}: {_fmt(v)}" for k, v in value.items()) + "}"
-    return str(value)
-
-
 def _got(value: Any) -> str:
     """``value`` for a message about a wrong type, with its YAML type."""
     kind = {bool: "boolean", int: "integer", float: "number", str: "string", list: "list", dict: "mapping"}
     if value is None:
         return "empty (null)"
-    text = _fmt(value)
+    text = format_value(value)
     if len(text) > 60:
         text = text[:57] + "..."
     return f"{text} ({kind.get(type(value), type(value).__name__)})"
@@ -183,7 +170,7 @@ class _Checker:
             raise self.fail(f"{what} is {_got(value)}{hint}: {fix}", stroke, entry)
         x = float(value)
         if not math.isfinite(x):
-            raise self.fail(f"{what} is {_fmt(x)}: {fix}", stroke, entry)
+            raise self.fail(f"{what} is {format_value(x)}: {fix}", stroke, entry)
         return x
 
     def point(self, value: Any, what: str, stroke: int, entry: int) -> Point:
@@ -226,7 +213,7 @@ class _Checker:
             raise self.fail("the stroke is empty: give it at least two points, e.g. [[0, 0], [0, 1]], or remove it", i)
         if len(value) == 1:
             raise self.fail(
-                f"the stroke has one entry {_fmt(value[0])}: a stroke needs a second point or an arc to draw, "
+                f"the stroke has one entry {format_value(value[0])}: a stroke needs a second point or an arc to draw, "
                 "e.g. [[0, 0], [0, 1]]",
                 i,
             )
@@ -244,7 +231,7 @@ class _Checker:
                 p = self.point(raw, "point", i, j)
                 if _dist(p, current) <= POINT_TOLERANCE:
                     raise self.fail(
-                        f"point {_fmt(list(p))} repeats the previous point: remove the entry or move it", i, j
+                        f"point {format_value(list(p))} repeats the previous point: remove the entry or move it", i, j
                     )
                 entries.append(p)
                 current = p
@@ -253,7 +240,7 @@ class _Checker:
         return entries
 
     def check_arc(self, start: Point, via: Point, to: Point, i: int, j: int) -> None:
-        s, b, t = _fmt(list(start)), _fmt(list(via)), _fmt(list(to))
+        s, b, t = format_value(list(start)), format_value(list(via)), format_value(list(to))
         if _dist(via, start) <= POINT_TOLERANCE:
             raise self.fail(
                 f"arc via {b} equals the arc's start (the previous point): move via onto the arc, between "
@@ -353,7 +340,7 @@ def load_glyph(path: Path | str) -> Glyph:
         data["advance"], "advance", "give the x distance to the next glyph's origin, e.g. 0.7", None, None
     )
     if advance <= 0.0:
-        raise LetterError(f"{where}: advance is {_fmt(advance)}: must be > 0 (e.g. 0.7 cap heights)")
+        raise LetterError(f"{where}: advance is {format_value(advance)}: must be > 0 (e.g. 0.7 cap heights)")
     raw_strokes = data["strokes"]
     if not isinstance(raw_strokes, list):
         raise LetterError(f"{where}: strokes is {_got(raw_strokes)}: give a list of strokes (strokes: [] for none)")
