@@ -231,9 +231,8 @@ def run(job: Job, progress: Callable[[float], None] | None = None) -> SimResult:
         job.robot.velocity_limit,
         sim_settings.dt,
     )
-    mode = cfg["scheduler"]["proximity"]
-    eps = cfg["scheduler"]["epsilon"] if mode == "task" else cfg["scheduler"]["epsilon_joint"]
-    proximity = ProximityDetector(mode, eps)
+    sched = cfg["scheduler"]
+    proximity = ProximityDetector(sched["proximity"], sched["epsilon"], sched["epsilon_joint"])
     faults = Faults.from_mapping(cfg["faults"])
     sim = Simulation(
         job.robot,

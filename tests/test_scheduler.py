@@ -80,7 +80,7 @@ def test_proximity_reports_once_per_target() -> None:
 
 
 def test_proximity_joint_space() -> None:
-    det = ProximityDetector("joint", epsilon=0.01)
+    det = ProximityDetector("joint", epsilon_joint=0.01)
     det.set_target(np.zeros(3), q_f=np.array([0.1, 0.2, 0.3]))
     assert not det.check(np.zeros(3), np.array([0.1, 0.2, 0.32]))
     assert det.check(np.zeros(3), np.array([0.1, 0.2, 0.305]))
@@ -97,3 +97,13 @@ def test_proximity_closed_loop_waits_until_the_pen_has_left() -> None:
     assert not det.check(home + np.array([0.0015, 0.0, 0.0]), q)  # still within 2ε
     assert not det.check(home + np.array([0.003, 0.0, 0.0]), q)  # left: now armed
     assert det.check(home + np.array([0.0005, 0.0, 0.0]), q)  # back: reached
+
+
+def test_proximity_joint_move_in_task_mode() -> None:
+    det = ProximityDetector("task", epsilon=1e-3, epsilon_joint=0.01)
+    p = np.array([1.0, 0.0, 0.0])
+    det.set_target(p, q_f=np.array([0.5, 0.0, 0.0]), joint=True)  # the pen stays put while the arm turns
+    assert not det.check(p, np.zeros(3))
+    assert det.check(p, np.array([0.495, 0.0, 0.0]))
+    det.set_target(p)  # back to task space
+    assert det.check(p, np.zeros(3))

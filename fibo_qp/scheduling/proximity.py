@@ -4,6 +4,8 @@ Task space (default): ‖p_f − FPK(q)‖ ≤ ε. Joint space: ‖q_f − q‖ 
 plan was checked. Like the lab's node it checks every tick but reports only when the guard first holds for the
 current via point.
 
+A joint-mode move (the arm turning in place, its pen still) is always checked in joint space, with ε_q.
+
 A closed loop (a stroke such as "O" that ends where it starts) is within ε of its end at its start: for such a
 move the detector is armed only once the pen has been more than 2ε away from the via point (``leave_first``).
 """
@@ -22,27 +24,39 @@ class ProximityDetector:
 
     Args:
         mode: ``"task"`` or ``"joint"``.
-        epsilon: Tolerance: [m] in task space, [rad] in joint space.
+        epsilon: Tolerance in task space ‖p_f − FPK(q)‖ [m].
+        epsilon_joint: Tolerance in joint space ‖q_f − q‖ [rad].
     """
 
-    def __init__(self, mode: str = "task", epsilon: float = 5e-4):
+    def __init__(self, mode: str = "task", epsilon: float = 1e-4, epsilon_joint: float = 5e-3):
         if mode not in MODES:
             raise ValueError(f"proximity mode must be one of {MODES}, not {mode!r}")
         self.mode = mode
-        self.epsilon = float(epsilon)
+        self.epsilon_task = float(epsilon)
+        self.epsilon_joint = float(epsilon_joint)
+        self._joint = mode == "joint"  # the space of the current target
         self._target: np.ndarray | None = None
         self._reported = False
         self._armed = True
 
-    def set_target(self, p_f: np.ndarray, q_f: np.ndarray | None = None, leave_first: bool = False) -> None:
+    @property
+    def epsilon(self) -> float:
+        """The tolerance of the current target's space: [m] in task space, [rad] in joint space."""
+        return self.epsilon_joint if self._joint else self.epsilon_task
+
+    def set_target(
+        self, p_f: np.ndarray, q_f: np.ndarray | None = None, leave_first: bool = False, joint: bool = False
+    ) -> None:
         """A new current via point (the scheduler's ``/via_points``).
 
         Args:
             p_f: The via point [m, world].
             q_f: Its joint configuration [rad] (needed in joint mode).
             leave_first: Report only after the pen has been more than 2ε away from the via point (a closed loop).
+            joint: Check this via point in joint space whatever the mode (a joint-mode move).
         """
-        target = p_f if self.mode == "task" else q_f
+        self._joint = joint or self.mode == "joint"
+        target = q_f if self._joint else p_f
         if target is None:
             raise ValueError("joint-space proximity needs the via point's joint configuration q_f")
         self._target = np.array(target, dtype=float)
@@ -53,7 +67,7 @@ class ProximityDetector:
         """Distance to the current via point, [m] or [rad] by mode (inf when there is none)."""
         if self._target is None:
             return float("inf")
-        d = self._target - (p if self.mode == "task" else q)
+        d = self._target - (q if self._joint else p)
         return math.sqrt(float(d @ d))
 
     def check(self, p: np.ndarray, q: np.ndarray) -> bool:
