@@ -78,7 +78,7 @@ def _fail(message: str) -> int:
 
 
 def cmd_letters(args: argparse.Namespace) -> int:
-    from fibo_qp.scheduling.letters import LETTERS_DIR, load_glyphs
+    from fibo_qp.scheduling.glyphs import LETTERS_DIR, load_glyphs
 
     glyphs = load_glyphs([LETTERS_DIR, *(args.letters or [])])
     names = sorted(glyphs)
@@ -149,7 +149,7 @@ def cmd_draw(args: argparse.Namespace) -> int:
 
         check_display()
     if args.video:
-        from fibo_qp.video import choose_gl_backend
+        from fibo_qp.gl import choose_gl_backend
 
         choose_gl_backend()
     if args.command == "run":

@@ -1,9 +1,4 @@
-"""The video of a run, replayed from its trace after the simulation, and the choice of an offscreen GL backend.
-
-:func:`choose_gl_backend` settles ``MUJOCO_GL`` without the user's help: a value already set is respected;
-otherwise EGL is used if it works, else OSMesa. Each is tried in a subprocess, so the check neither imports MuJoCo
-here nor touches GLFW, and it can run before ``import mujoco``. :func:`render_video` creates the chosen backend's
-GL context itself, so it works whatever MuJoCo picked when it was first imported.
+"""The video of a run, replayed from its trace after the simulation.
 
 :func:`render_video` sets the recorded joint positions at each frame time, places the canvas plate under the
 text, adds the ink drawn so far to the scene (after ``mjv_updateScene``: thin flat boxes on the plate along the
@@ -12,102 +7,51 @@ Frame k shows the state at ``t0 + k·speed/fps`` [s of simulation]; there are :f
 of which shows the last tick, so the video ends on the finished drawing. Shadows, reflections and multisampling
 are off. On a 2-core machine without a GPU (Mesa llvmpipe through EGL), a 640×480 frame takes ~10 ms in
 ``mjr_render`` and ~15 ms in all, ~25 ms with the H.264 encoding running alongside.
+
+The frames are rendered offscreen in the GL backend chosen by :func:`~fibo_qp.gl.choose_gl_backend`;
+:class:`~fibo_qp.gl.RenderError` and :func:`~fibo_qp.gl.choose_gl_backend` are re-exported here.
 """
 
 from __future__ import annotations
 
 import copy
 import math
-import os
-import subprocess
-import sys
 from collections.abc import Iterator
-from contextlib import contextmanager
 from itertools import pairwise
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from fibo_qp.errors import FiboQPError
+from fibo_qp.gl import RenderError, choose_gl_backend, offscreen
 from fibo_qp.trace_io import Strokes, Trace, ink_mask, runs
 
 if TYPE_CHECKING:
     from fibo_qp.robot import Robot
 
-BACKENDS = ("egl", "osmesa")  # tried in this order
-GL_PACKAGES = {"egl": "libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1", "osmesa": "libosmesa6"}  # Debian
+__all__ = [
+    "CAMERA_MARGIN",
+    "CAMERA_TILT",
+    "CAMERA_TURN",
+    "INK_RGBA",
+    "INK_TOL",
+    "INK_WIDTH",
+    "RenderError",
+    "choose_gl_backend",
+    "frame_count",
+    "frame_ticks",
+    "ink_segments",
+    "render_frame",
+    "render_video",
+    "robot_qpos",
+]
+
 INK_RGBA = (0.08, 0.19, 0.48, 1.0)  # the ink's colour, as in drawing.png
 INK_TOL = 0.00005  # the ink's straight segments stay this close to every ink sample [m]
 INK_WIDTH = 0.05  # width of the ink line in the video [letter heights]
 CAMERA_TILT = 50.0  # camera's angle from the canvas normal [deg]
 CAMERA_TURN = 35.0  # camera's turn about the normal, from straight across the text toward its start [deg]
 CAMERA_MARGIN = 1.08  # camera distance over the closest that frames everything
-_PROBE = """
-import mujoco
-m = mujoco.MjModel.from_xml_string("<mujoco><worldbody><geom size='0.1'/></worldbody></mujoco>")
-d = mujoco.MjData(m)
-mujoco.mj_forward(m, d)
-r = mujoco.Renderer(m, 16, 16)
-r.update_scene(d)
-assert r.render().shape == (16, 16, 3)
-r.close()
-"""
-
-
-class RenderError(FiboQPError):
-    """The video cannot be made: no offscreen OpenGL backend works, or the renderer failed.
-
-    Attributes:
-        reasons: Why each backend that was tried failed, {backend: last line of its error}.
-    """
-
-    def __init__(self, message: str, reasons: dict[str, str] | None = None):
-        super().__init__(message)
-        self.reasons = dict(reasons or {})
-
-
-def _probe(backend: str) -> str | None:
-    """Try ``backend`` in a fresh interpreter: None when it renders, else the last line of its error."""
-    env = {k: v for k, v in os.environ.items() if k != "PYOPENGL_PLATFORM"}
-    env["MUJOCO_GL"] = backend
-    try:
-        res = subprocess.run([sys.executable, "-c", _PROBE], env=env, capture_output=True, text=True, timeout=120)
-    except subprocess.TimeoutExpired:
-        return "timed out"
-    if res.returncode == 0:
-        return None
-    lines = [ln for ln in res.stderr.strip().splitlines() if ln.strip()]
-    return lines[-1] if lines else f"exit code {res.returncode}"
-
-
-def choose_gl_backend() -> str:
-    """Settle ``MUJOCO_GL``: respect it if set, else the first of egl, osmesa that renders (and set it).
-
-    Call it before ``import mujoco`` so that MuJoCo itself uses the same backend; :func:`render_video` works either
-    way. The probe runs once per process: a working backend is remembered in ``MUJOCO_GL``.
-
-    Returns:
-        The backend name, e.g. ``"egl"``.
-
-    Raises:
-        RenderError: Neither backend works; the message names the Debian packages to install.
-    """
-    chosen = os.environ.get("MUJOCO_GL", "").strip().lower()
-    if chosen:
-        return chosen
-    reasons: dict[str, str] = {}
-    for backend in BACKENDS:
-        why = _probe(backend)
-        if why is None:
-            os.environ["MUJOCO_GL"] = backend
-            return backend
-        reasons[backend] = why
-    raise RenderError(
-        "no offscreen OpenGL backend works for the video: install the Debian packages "
-        f"{GL_PACKAGES['egl']} (EGL) or {GL_PACKAGES['osmesa']} (OSMesa), or set MUJOCO_GL",
-        reasons,
-    )
 
 
 def frame_count(duration: float, fps: float, speed: float = 1.0) -> int:
@@ -270,39 +214,6 @@ def robot_qpos(model: Any, trace: Trace) -> np.ndarray:
     return model.jnt_qposadr[ids]
 
 
-@contextmanager
-def _offscreen(model: Any, width: int, height: int, max_geom: int) -> Iterator[tuple[Any, Any]]:
-    """A GL context of the chosen backend, an ``MjvScene`` and an ``MjrContext`` on its offscreen buffer."""
-    backend = choose_gl_backend()
-    if backend == "glfw" and not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
-        raise RenderError("MUJOCO_GL=glfw needs a display; unset MUJOCO_GL or set it to egl or osmesa")
-    try:
-        if backend == "egl":
-            from mujoco.egl import GLContext
-        elif backend == "osmesa":
-            from mujoco.osmesa import GLContext
-        else:
-            from mujoco.glfw import GLContext
-        import mujoco
-
-        ctx = GLContext(width, height)
-        ctx.make_current()
-    except Exception as exc:  # the GL libraries raise many types; all mean "this backend does not work"
-        raise RenderError(
-            f"MUJOCO_GL={backend} does not work ({type(exc).__name__}: {exc}); install the Debian packages "
-            f"{GL_PACKAGES.get(backend, GL_PACKAGES['egl'])}"
-        ) from None
-    scene = mujoco.MjvScene(model, maxgeom=max_geom)
-    mjr = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_150)
-    mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, mjr)
-    try:
-        yield scene, mjr
-    finally:
-        with ctx.as_current():
-            mjr.free()
-        ctx.free()
-
-
 def _frames(
     robot: Robot, trace: Trace, strokes: Strokes, ticks: np.ndarray, width: int, height: int, speed: float
 ) -> Iterator[np.ndarray]:
@@ -325,7 +236,7 @@ def _frames(
     rgba = np.array(INK_RGBA, dtype=np.float32)
     box = mujoco.mjtGeom.mjGEOM_BOX
     speed_note = "" if speed == 1 else f"  (x{speed:g})"
-    with _offscreen(model, width, height, max_geom=model.ngeom + len(end_tick) + 100) as (scene, mjr):
+    with offscreen(model, width, height, max_geom=model.ngeom + len(end_tick) + 100) as (scene, mjr):
         scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
         scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
         for tick in ticks:

@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 from matplotlib.image import imread
 
-from fibo_qp import video
+from fibo_qp import gl, video
 from fibo_qp.kinematics.analytic import AnalyticKinematics
 from fibo_qp.render import DPI, drawing_figure, path_errors, render_drawing, render_plots
 from fibo_qp.robot import Robot
@@ -213,14 +213,14 @@ def test_frame_count_is_ceil_of_duration_times_fps_over_speed() -> None:
 
 def test_choose_gl_backend_respects_mujoco_gl(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("MUJOCO_GL", "osmesa")
-    monkeypatch.setattr(video, "_probe", lambda b: pytest.fail("must not probe when MUJOCO_GL is set"))
+    monkeypatch.setattr(gl, "_probe", lambda b: pytest.fail("must not probe when MUJOCO_GL is set"))
     assert video.choose_gl_backend() == "osmesa"
 
 
 def test_choose_gl_backend_falls_back_to_osmesa(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.delenv("MUJOCO_GL", raising=False)
     tried = []
-    monkeypatch.setattr(video, "_probe", lambda b: tried.append(b) or (None if b == "osmesa" else "no EGL"))
+    monkeypatch.setattr(gl, "_probe", lambda b: tried.append(b) or (None if b == "osmesa" else "no EGL"))
     assert video.choose_gl_backend() == "osmesa"
     assert tried == ["egl", "osmesa"]
     assert os.environ["MUJOCO_GL"] == "osmesa"
@@ -228,7 +228,7 @@ def test_choose_gl_backend_falls_back_to_osmesa(monkeypatch: pytest.MonkeyPatch)
 
 def test_choose_gl_backend_says_what_to_install(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.delenv("MUJOCO_GL", raising=False)
-    monkeypatch.setattr(video, "_probe", lambda b: f"cannot load lib{b}")
+    monkeypatch.setattr(gl, "_probe", lambda b: f"cannot load lib{b}")
     with pytest.raises(video.RenderError) as info:
         video.choose_gl_backend()
     msg = str(info.value)
@@ -275,7 +275,7 @@ def test_video_without_gl_fails_cleanly(
     run: tuple[Path, Path], lab_arm: Robot, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     monkeypatch.delenv("MUJOCO_GL", raising=False)
-    monkeypatch.setattr(video, "_probe", lambda b: "no GL here")
+    monkeypatch.setattr(gl, "_probe", lambda b: "no GL here")
     trace, strokes = read_trace(run[0]), read_strokes(run[1])
     out = tmp_path / "video.mp4"
     with pytest.raises(video.RenderError, match="install the Debian packages"):
