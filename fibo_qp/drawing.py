@@ -29,7 +29,7 @@ from fibo_qp.path import Segment
 from fibo_qp.report import ReportLimits, build_report
 from fibo_qp.robot import Robot
 from fibo_qp.scheduling.letters import LETTERS_DIR, WorldStroke, layout, load_glyphs, stroke_points
-from fibo_qp.scheduling.plan import Sampler, TimedMove, analytic_sampler, build_plan, time_plan
+from fibo_qp.scheduling.plan import Move, Sampler, analytic_sampler, build_plan, time_plan
 from fibo_qp.scheduling.proximity import ProximityDetector
 from fibo_qp.sim import SimResult, SimSettings, Simulation
 from fibo_qp.timing import TimingSettings
@@ -52,9 +52,9 @@ class Job:
         robot: The arm.
         canvas: The drawing plane.
         strokes: The strokes laid out on the canvas (world coordinates).
-        moves: The timed plan.
+        moves: The timed plan (:class:`~fibo_qp.scheduling.plan.TimedMove`, and the turns of
+            :mod:`fibo_qp.scheduling.turn` for an arm that holds its pen axis).
         ik_name: ``"qp"`` or ``"analytic"``.
-        q_start: The configuration the drawing starts (and the plan was seeded) from [rad].
     """
 
     text: str
@@ -62,9 +62,8 @@ class Job:
     robot: Robot
     canvas: Canvas
     strokes: list[Any]
-    moves: list[TimedMove]
+    moves: list[Any]
     ik_name: str
-    q_start: np.ndarray
 
     def strokes_doc(self) -> dict[str, Any]:
         """The ``strokes.json`` content (CONTRACT.md)."""
@@ -95,12 +94,29 @@ def timing_settings(config: dict[str, Any]) -> tuple[TimingSettings, float]:
     return TimingSettings.from_mapping(section), float(section["travel_speed"])
 
 
-def planner(config: dict[str, Any], robot: Robot, canvas: Canvas) -> tuple[Sampler, np.ndarray]:
-    """How to map the plan to joint space, and the configuration the drawing starts from.
+@dataclass
+class Planner:
+    """How the plan is mapped to joint space, and the pose its linear moves start from.
+
+    Attributes:
+        sampler: Maps a path to joint space (:data:`~fibo_qp.scheduling.plan.Sampler`).
+        q_start: The configuration the first linear move starts from [rad]: home, or home turned (below).
+        turns: For an arm that holds its pen along the normal: the numeric IK and home's pen axis (world), to plan
+            the turns from and back to home (:mod:`fibo_qp.scheduling.turn`); None otherwise.
+    """
+
+    sampler: Sampler
+    q_start: np.ndarray
+    turns: tuple[Any, np.ndarray] | None = None
+
+
+def planner(config: dict[str, Any], robot: Robot, canvas: Canvas) -> Planner:
+    """How to map the plan to joint space, and where it starts.
 
     The lab arm uses its closed form; any other arm (the analytic backend refuses it) converges the QP itself
     (:class:`~fibo_qp.kinematics.numeric.NumericIK`). An arm that keeps its pen along the canvas normal
-    (``ik.axis_cost`` > 0) starts from home with its pen turned along the normal, at home's pen position.
+    (``ik.axis_cost`` > 0) first turns its pen onto the normal in place at home's pen position, and turns it back
+    at the end (:func:`timed_plan` adds those moves).
     """
     try:
         kin = AnalyticKinematics(robot, branch=config["ik"]["branch"])
@@ -108,15 +124,35 @@ def planner(config: dict[str, Any], robot: Robot, canvas: Canvas) -> tuple[Sampl
         if config["ik"]["backend"] == "analytic":
             raise
     else:
-        return analytic_sampler(kin), robot.q_home.copy()
-    from fibo_qp.ik import IKSettings
+        return Planner(analytic_sampler(kin), robot.q_home.copy())
+    from fibo_qp.ik import PEN_AXIS, IKSettings
     from fibo_qp.kinematics.numeric import NumericIK
 
     nik = NumericIK(robot, IKSettings.from_mapping(config["ik"]), canvas.normal, canvas.origin)
-    q_start = robot.q_home.copy()
-    if config["ik"]["axis_cost"] > 0:
-        q_start = nik.solve(ForwardKinematics(robot).position(robot.q_home), robot.q_home)
-    return nik.sample_joint_path, q_start
+    if config["ik"]["axis_cost"] <= 0:
+        return Planner(nik.sample_joint_path, robot.q_home.copy())
+    fk = ForwardKinematics(robot)
+    fk.position(robot.q_home)
+    axis_home = fk.data.site_xmat[robot.pen_site_id].reshape(3, 3) @ np.asarray(PEN_AXIS, dtype=float)
+    q_start = nik.solve(fk.position(robot.q_home), robot.q_home)
+    return Planner(nik.sample_joint_path, q_start, (nik, axis_home))
+
+
+def timed_plan(moves: list[Move], config: dict[str, Any], robot: Robot, canvas: Canvas) -> list[Any]:
+    """Preflight and time a plan's moves; for an arm that holds its pen axis, with the turns from and back to home."""
+    plan = planner(config, robot, canvas)
+    timing, travel_speed = timing_settings(config)
+    timed: list[Any] = time_plan(moves, plan.sampler, robot, timing, travel_speed, q_start=plan.q_start)
+    if plan.turns is not None:
+        from fibo_qp.scheduling.turn import plan_turn
+
+        nik, axis_home = plan.turns
+        p_home = ForwardKinematics(robot).position(robot.q_home)
+        down = -canvas.normal
+        first = plan_turn("travel", nik, robot, p_home, robot.q_home, axis_home, down, timing)
+        last = plan_turn("home", nik, robot, p_home, timed[-1].q_end, down, axis_home, timing)
+        timed = [first, *timed, last]
+    return timed
 
 
 def prepare(
@@ -137,12 +173,11 @@ def prepare(
     strokes = layout(text, glyphs, canvas)
     p_home = ForwardKinematics(robot).position(robot.q_home)
     moves = build_plan(strokes, canvas.normal, canvas.lift, p_home)
-    sampler, q_start = planner(config, robot, canvas)
-    timed = time_plan(moves, sampler, robot, *timing_settings(config), q_start=q_start)
+    timed = timed_plan(moves, config, robot, canvas)
     Faults.from_mapping(config["faults"]).check(
         robot.joint_names, config["ik"]["backend"], str(config_path or "config")
     )
-    return Job(text, config, robot, canvas, strokes, timed, config["ik"]["backend"], q_start)
+    return Job(text, config, robot, canvas, strokes, timed, config["ik"]["backend"])
 
 
 def prepare_segments(
@@ -174,9 +209,8 @@ def prepare_segments(
             raise ConfigError(f"stroke {ws.stroke} is {off * 1e3:.3f} mm off the canvas plane; strokes lie on it")
     p_home = ForwardKinematics(robot).position(robot.q_home)
     moves = build_plan(world, canvas.normal, canvas.lift, p_home)
-    sampler, q_start = planner(config, robot, canvas)
-    timed = time_plan(moves, sampler, robot, *timing_settings(config), q_start=q_start)
-    return Job(text, config, robot, canvas, world, timed, config["ik"]["backend"], q_start)
+    timed = timed_plan(moves, config, robot, canvas)
+    return Job(text, config, robot, canvas, world, timed, config["ik"]["backend"])
 
 
 def prepare_plan(
@@ -196,12 +230,11 @@ def prepare_plan(
     canvas = Canvas.from_config(config["canvas"], str(config_path or "config"))
     p_home = ForwardKinematics(robot).position(robot.q_home)
     text, moves = read_plan(plan_path, p_home)
-    sampler, q_start = planner(config, robot, canvas)
-    timed = time_plan(moves, sampler, robot, *timing_settings(config), q_start=q_start)
+    timed = timed_plan(moves, config, robot, canvas)
     Faults.from_mapping(config["faults"]).check(
         robot.joint_names, config["ik"]["backend"], str(config_path or "config")
     )
-    return Job(text, config, robot, canvas, strokes_of(moves), timed, config["ik"]["backend"], q_start)
+    return Job(text, config, robot, canvas, strokes_of(moves), timed, config["ik"]["backend"])
 
 
 def make_ik(job: Job) -> InverseBackend:
@@ -244,7 +277,6 @@ def run(job: Job, progress: Callable[[float], None] | None = None) -> SimResult:
         canvas=job.canvas,
         canvas_extent=text_extent(job),
         faults=faults,
-        q_start=job.q_start,
     )
     return sim.run(progress)
 

@@ -229,7 +229,9 @@ class Simulation:
                 move = None
             if out.via_points is not None:
                 move, move_index, t_move = out.via_points.move, out.via_points.index, t
-                self.proximity.set_target(move.end, getattr(move, "q_end", None), leave_first=closes_on_itself(move))
+                turn = move.mode == "turn"  # the pen stays put: reached is a joint-space matter
+                leave_first = not turn and closes_on_itself(move)
+                self.proximity.set_target(move.end, move.q_end, leave_first=leave_first, joint=turn)
             if out.enable is True:
                 self.tracker.enable()
             elif out.enable is False:
@@ -261,6 +263,8 @@ class Simulation:
                     q_bad = point.q.copy()
                     q_bad[0] = self.robot.q_upper[0] + 0.1  # outside the range: the range limit is infeasible
                     self.ik.reset(q_bad)
+                if move.mode == "turn":
+                    self.ik.set_pen_axis(move.motion.axis(tau + dt))  # type: ignore[attr-defined]
                 w0 = time.perf_counter()
                 try:
                     point = self.ik.step(ref, ref_next, dt)

@@ -433,3 +433,18 @@ def test_every_stroke_inked_and_no_ink_elsewhere(drawn: Drawn) -> None:
     # The pen stays lifted away from the strokes: at least lift − 0.2 mm above the plane.
     away = ~np.isin(trace.state, ["DRAW", "PEN_DOWN", "PEN_UP"])
     assert canvas.distance(trace.p[away]).min() >= canvas.lift - 2e-4
+
+
+def test_starts_and_ends_at_home_turning_the_pen_in_place(drawn: Drawn) -> None:
+    """The arm starts at its home keyframe, turns its pen onto the normal without moving it, and turns it back."""
+    job, trace = drawn.job, drawn.trace
+    robot = job.robot
+    assert job.moves[0].mode == "turn" and job.moves[-1].mode == "turn"
+    np.testing.assert_allclose(trace.q[0], robot.q_home, atol=1e-12)
+    np.testing.assert_allclose(trace.q[-1], robot.q_home, atol=0.01)  # [rad] within the joint-space ε of home
+    p_home = ForwardKinematics(robot).position(robot.q_home)
+    turning = np.linalg.norm(trace.p_ref - p_home, axis=1) < 1e-12  # the ticks whose reference is home's pen
+    assert turning.sum() > 100
+    assert np.linalg.norm(trace.p[turning] - p_home, axis=1).max() < 1e-3  # [m] the pen stays put while turning
+    axis = pen_axis_errors(robot, trace.q[[0, -1]], job.canvas.normal)
+    assert axis[0] > 10.0  # home does not hold the pen along the normal of these canvases [deg]

@@ -155,6 +155,9 @@ class TimedMove:
         """The move's duration T [s]."""
         return self.motion.duration
 
+    mode = "linear"
+    """The generator's mode: the pen moves in task space."""
+
 
 def _describe(move: Move) -> str:
     if move.letter:

@@ -40,7 +40,7 @@ from fibo_qp.errors import ConfigError
 from fibo_qp.path import Arc, Line, Segment
 from fibo_qp.path_chain import PathChain
 from fibo_qp.scheduling.letters import WorldStroke
-from fibo_qp.scheduling.plan import KINDS, Move, TimedMove
+from fibo_qp.scheduling.plan import KINDS, Move
 
 FORMAT = "fibo_qp/via-points/1"
 MOVE_KEYS = {"kind", "mode", "to", "pen_down", "duration", "letter", "stroke", "path"}
@@ -59,10 +59,16 @@ def segments_of(move: Move) -> list[Segment]:
     return [seg]
 
 
-def plan_document(moves: list[TimedMove], text: str, robot: str, start: np.ndarray) -> dict[str, Any]:
-    """The via-point document of a timed plan."""
+def plan_document(moves: list[Any], text: str, robot: str, start: np.ndarray) -> dict[str, Any]:
+    """The via-point document of a timed plan.
+
+    The turns of an arm that holds its pen along the normal (from and back to home, :mod:`fibo_qp.scheduling.turn`)
+    are not written: ``fibo-qp run`` adds them as ``draw`` does.
+    """
     out = []
     for tm in moves:
+        if tm.mode != "linear":
+            continue
         m = tm.move
         entry: dict[str, Any] = {"kind": m.kind, "mode": "linear"}
         if m.letter:
