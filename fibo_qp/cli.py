@@ -128,6 +128,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
     job = drawing.prepare(args.text, args.config, args.letters, _overrides(args))
     start = ForwardKinematics(job.robot).position(job.robot.q_home)
     doc = plan_document(job.moves, job.text, job.robot.name, start)
+    out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(f".{out.name}.tmp")
     write_plan(tmp, doc)
     tmp.replace(out)

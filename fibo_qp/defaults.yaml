@@ -42,7 +42,7 @@ trajectory:
 scheduler:
   proximity: task          # task | joint: where the proximity detector measures
   epsilon: 0.0001          # task-space proximity tolerance ‖p_f − FK(q)‖ [m]
-  epsilon_joint: 0.005     # joint-space proximity tolerance ‖IPK(p_f) − q‖ [rad]
+  epsilon_joint: 0.0005    # joint-space proximity tolerance ‖IPK(p_f) − q‖ [rad] (≈ 0.1 mm at the pen)
   timeout: 1.0             # extra time after a move's duration before its via point counts as missed [s]
 
 report:

@@ -155,6 +155,22 @@ def timed_plan(moves: list[Move], config: dict[str, Any], robot: Robot, canvas: 
     return timed
 
 
+def setup(config_path: Path | None, overrides: dict[str, Any] | None) -> tuple[dict[str, Any], Robot, Canvas]:
+    """The merged config, the robot and the canvas, with what needs the robot checked (gains, faults).
+
+    Raises:
+        FiboQPError: Bad config or robot; the message names the config file.
+    """
+    config = load_config(config_path, overrides)
+    source = str(config_path or "config")
+    robot = Robot.load(config["robot"])
+    canvas = Canvas.from_config(config["canvas"], source)
+    for key in ("kp", "ki"):
+        per_joint(config["tracker"][key], robot.nq, f"tracker.{key}", source)
+    Faults.from_mapping(config["faults"]).check(robot.joint_names, config["ik"]["backend"], source)
+    return config, robot, canvas
+
+
 def prepare(
     text: str,
     config_path: Path | None = None,
@@ -166,17 +182,12 @@ def prepare(
     Raises:
         FiboQPError: Bad config, letters or robot, or a point of the plan out of reach (exit 2 on the command line).
     """
-    config = load_config(config_path, overrides)
-    robot = Robot.load(config["robot"])
-    canvas = Canvas.from_config(config["canvas"], str(config_path or "config"))
+    config, robot, canvas = setup(config_path, overrides)
     glyphs = load_glyphs([LETTERS_DIR, *(letters_dirs or [])])
     strokes = layout(text, glyphs, canvas)
     p_home = ForwardKinematics(robot).position(robot.q_home)
     moves = build_plan(strokes, canvas.normal, canvas.lift, p_home)
     timed = timed_plan(moves, config, robot, canvas)
-    Faults.from_mapping(config["faults"]).check(
-        robot.joint_names, config["ik"]["backend"], str(config_path or "config")
-    )
     return Job(text, config, robot, canvas, strokes, timed, config["ik"]["backend"])
 
 
@@ -199,9 +210,7 @@ def prepare_segments(
     Raises:
         FiboQPError: Bad config, a stroke off the canvas plane, or a point out of reach.
     """
-    config = load_config(config_path, overrides)
-    robot = Robot.load(config["robot"])
-    canvas = Canvas.from_config(config["canvas"], str(config_path or "config"))
+    config, robot, canvas = setup(config_path, overrides)
     world = [WorldStroke("", i, list(segs)) for i, segs in enumerate(strokes)]
     for ws in world:
         off = np.abs(np.asarray(canvas.distance(stroke_points(ws, 0.001)))).max()
@@ -225,15 +234,10 @@ def prepare_plan(
     """
     from fibo_qp.scheduling.viafile import read_plan, strokes_of
 
-    config = load_config(config_path, overrides)
-    robot = Robot.load(config["robot"])
-    canvas = Canvas.from_config(config["canvas"], str(config_path or "config"))
+    config, robot, canvas = setup(config_path, overrides)
     p_home = ForwardKinematics(robot).position(robot.q_home)
     text, moves = read_plan(plan_path, p_home)
     timed = timed_plan(moves, config, robot, canvas)
-    Faults.from_mapping(config["faults"]).check(
-        robot.joint_names, config["ik"]["backend"], str(config_path or "config")
-    )
     return Job(text, config, robot, canvas, strokes_of(moves), timed, config["ik"]["backend"])
 
 
@@ -360,6 +364,10 @@ def check_writable(out_dir: Path) -> None:
         raise ConfigError(f"--out {out_dir}: cannot write in {parent}; choose a writable folder")
 
 
+OUTPUT_FILES = ("trace.csv", "strokes.json", "report.json", "drawing.png", "plots.png", "video.mp4")
+"""The files ``draw`` and ``run`` write; those an earlier run left and this one does not write are removed."""
+
+
 def write_outputs(
     out_dir: Path,
     job: Job,
@@ -379,6 +387,10 @@ def write_outputs(
         if extra is not None:
             extra(tmp)
         out_dir.mkdir(exist_ok=True)
+        written = {f.name for f in tmp.iterdir()}
+        for name in OUTPUT_FILES:
+            if name not in written and (out_dir / name).is_file():
+                (out_dir / name).unlink()  # an earlier run's, which would not match this one
         for f in sorted(tmp.iterdir()):
             os.replace(f, out_dir / f.name)
     finally:

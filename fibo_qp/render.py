@@ -20,7 +20,7 @@ from matplotlib.colors import LinearSegmentedColormap, Normalize
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
-from fibo_qp.report import point_to_polyline
+from fibo_qp.report import AT_LIMIT, point_to_polyline
 from fibo_qp.trace_io import Strokes, Trace, ink_mask, runs
 
 DPI = 120  # pixels per inch of the saved pictures
@@ -32,7 +32,6 @@ _ERROR_SCALE_MM = 1.0  # the colour scale spans at least 0..1 mm, so small error
 _ERROR_PANEL_MIN_MM = 0.05  # the error-over-time panel spans at least 0..0.05 mm
 _STATE_COLORS = ["C0", "C1", "C2", "C4", "C5", "C6", "C7", "C8", "C9"]  # no red: red marks the limits
 _LABEL = {"ha": "center", "fontsize": 10, "fontweight": "bold"}  # letter labels over time
-_SATURATION_TOL = 1e-6  # a command within this fraction of the limit counts as at the limit
 
 
 def path_errors(points: np.ndarray, strokes: Strokes) -> np.ndarray:
@@ -158,7 +157,7 @@ def plots_figure(trace: Trace, strokes: Strokes) -> Figure:
 
     for j, (ax, name) in enumerate(zip(axes[:n], trace.joint_names, strict=True)):
         lim = limits[j]
-        at_limit = np.abs(trace.dq_cmd[:, j]) >= lim * (1.0 - _SATURATION_TOL)
+        at_limit = np.abs(trace.dq_cmd[:, j]) >= lim * (1.0 - AT_LIMIT)
         over = np.abs(trace.dq[:, j]) > lim
         ax.plot(t, trace.dq_ref[:, j], color="C1", lw=0.9, ls="--", label=r"reference $\dot q_r$")
         ax.plot(t, trace.dq[:, j], color="C0", lw=1.1, label=r"measured $\dot q$")

@@ -26,6 +26,8 @@ from fibo_qp.canvas import Canvas
 from fibo_qp.trace_io import Trace
 
 TRAVEL_STATES = ("TRAVEL", "HOME", "IDLE", "DONE")
+AT_LIMIT = 1e-3
+"""A joint is at its velocity limit when its command is within this fraction of the limit (0.1 %)."""
 
 
 @dataclass(frozen=True)
@@ -105,7 +107,7 @@ def build_report(
     off = np.abs(height[down])
     travel = np.isin(trace.state, TRAVEL_STATES)
     clearance = float(height[travel].min()) if np.any(travel) else float("inf")
-    at_limit = np.abs(trace.dq_cmd) >= velocity_limit * (1 - 1e-3)
+    at_limit = np.abs(trace.dq_cmd) >= velocity_limit * (1 - AT_LIMIT)
     joints: dict[str, Any] = {}
     violations: list[str] = []
     for j, name in enumerate(trace.joint_names):

@@ -91,11 +91,6 @@ class SimResult:
         return float(self.trace.t[-1]) if len(self.trace.t) else 0.0
 
 
-def closes_on_itself(move: Any) -> bool:
-    """Whether a move ends where it starts (a closed loop such as "O") though its path is not tiny."""
-    return bool(np.linalg.norm(move.end - move.start) < 1e-6 and move.motion.path.length > 1e-3)
-
-
 def place_canvas(model: mujoco.MjModel, data: mujoco.MjData, canvas: Canvas, extent: np.ndarray) -> None:
     """Move the scene's ``canvas`` plate to the configured plane, under the text.
 
@@ -230,8 +225,7 @@ class Simulation:
             if out.via_points is not None:
                 move, move_index, t_move = out.via_points.move, out.via_points.index, t
                 turn = move.mode == "turn"  # the pen stays put: reached is a joint-space matter
-                leave_first = not turn and closes_on_itself(move)
-                self.proximity.set_target(move.end, move.q_end, leave_first=leave_first, joint=turn)
+                self.proximity.set_target(move.end, move.q_end, joint=turn)
             if out.enable is True:
                 self.tracker.enable()
             elif out.enable is False:
@@ -249,7 +243,9 @@ class Simulation:
                 js.q, js.dq = inject.sense(js.q, js.dq)
             p = self.fk.position(js.q)  # the "forward" kinematics server on the measured state
             if move is not None:
-                if self.proximity.check(p, js.q):
+                # The detector listens once the generator has handed out the move's last reference (t ≥ T): a
+                # stroke that passes near its own end before it gets there (an O, a loop) is not cut short.
+                if t - t_move >= move.duration and self.proximity.check(p, js.q):
                     apply(scheduler.on_reached(), t)
                 elif t - t_move > move.duration + s.timeout:
                     apply(scheduler.on_timeout(t - t_move), t)

@@ -7,6 +7,7 @@ gives the :class:`~fibo_qp.trace_io.Trace` that the report and the pictures read
 
 from __future__ import annotations
 
+import csv
 from pathlib import Path
 
 import numpy as np
@@ -81,22 +82,27 @@ class TraceRecorder:
 
 
 def write_trace_csv(trace: Trace, path: Path) -> None:
-    """Write ``trace`` as CSV, header first; numbers with 17 significant digits (``repr`` round-trips floats)."""
+    """Write ``trace`` as CSV (quoted where a field needs it), header first; numbers as ``repr`` (exact round trip)."""
     n = len(trace.joint_names)
-    lines = [",".join(trace_header(trace.joint_names))]
-    for i in range(len(trace.t)):
-        nums = [
-            *trace.q[i],
-            *trace.dq[i],
-            *trace.dq_cmd[i],
-            *trace.q_ref[i],
-            *trace.dq_ref[i],
-            *trace.p[i],
-            *trace.p_ref[i],
-        ]
-        assert len(nums) == 5 * n + 6
-        lines.append(
-            f"{float(trace.t[i])!r},{trace.state[i]},{trace.letter[i]},{int(trace.stroke[i])},{int(trace.pen_down[i])},"
-            + ",".join(repr(float(x)) for x in nums)
-        )
-    Path(path).write_text("\n".join(lines) + "\n")
+    with Path(path).open("w", newline="") as f:
+        writer = csv.writer(f, lineterminator="\n")
+        writer.writerow(trace_header(trace.joint_names))
+        for i in range(len(trace.t)):
+            nums = [
+                *trace.q[i],
+                *trace.dq[i],
+                *trace.dq_cmd[i],
+                *trace.q_ref[i],
+                *trace.dq_ref[i],
+                *trace.p[i],
+                *trace.p_ref[i],
+            ]
+            assert len(nums) == 5 * n + 6
+            head = [
+                repr(float(trace.t[i])),
+                trace.state[i],
+                trace.letter[i],
+                int(trace.stroke[i]),
+                int(trace.pen_down[i]),
+            ]
+            writer.writerow(head + [repr(float(x)) for x in nums])

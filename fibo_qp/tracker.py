@@ -21,7 +21,7 @@ from fibo_qp.errors import ConfigError
 from fibo_qp.messages import JointState, JointTrajectoryPoint
 
 
-def per_joint(value: float | list[float], n: int, key: str) -> np.ndarray:
+def per_joint(value: float | list[float], n: int, key: str, source: str = "config") -> np.ndarray:
     """A scalar or per-joint setting as an array of shape (n,).
 
     Raises:
@@ -31,7 +31,7 @@ def per_joint(value: float | list[float], n: int, key: str) -> np.ndarray:
     if arr.size == 1:
         return np.full(n, float(arr[0]))
     if arr.size != n:
-        raise ConfigError(f"config: {key} = {value!r}: give one value or {n} values (one per joint)")
+        raise ConfigError(f"{source}: {key} = {value!r}: give one value or {n} values (one per joint)")
     return arr
 
 

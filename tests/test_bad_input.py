@@ -28,7 +28,7 @@ CASES = [
     ("negative_rate", "sim:\n  control_rate: -500\n", None, [], "FI", ["sim.control_rate = -500", "> 0"]),
     ("rates_not_multiple", "sim:\n  physics_rate: 1234\n", None, [], "FI", ["sim.physics_rate", "multiple"]),
     ("zero_size", "canvas:\n  letter_height: 0\n", None, [], "FI", ["canvas.letter_height = 0", "> 0"]),
-    ("gains_per_joint", "tracker:\n  kp: [1, 2]\n", None, [], "FI", ["tracker.kp = [1, 2]", "3 values"]),
+    ("gains_per_joint", "tracker:\n  kp: [1, 2]\n", None, [], "FI", ["cfg.yaml: tracker.kp = [1, 2]", "3 values"]),
     ("unknown_solver", "ik:\n  solver: gurobi\n", None, [], "FI", ["ik.solver = 'gurobi'", "daqp", "osqp"]),
     ("unknown_robot", None, None, ["--robot", "ur99"], "FI", ["robot = 'ur99'", "unknown robot", "lab_arm"]),
     ("unknown_glyph", None, None, [], "F#", ["'#'", "available", "F"]),
@@ -139,4 +139,13 @@ def test_viewer_without_display(
     assert main(["draw", "I", "--viewer", "--out", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--viewer needs a display" in err[0] and "--video" in err[0]
+    assert not (tmp_path / "out").exists()
+
+
+def test_config_not_utf8(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    cfg = tmp_path / "latin1.yaml"
+    cfg.write_bytes("# caf\xe9\ntracker:\n  kp: 20\n".encode("latin-1"))
+    assert main(["draw", "I", "--config", str(cfg), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "latin1.yaml: not UTF-8 text" in err[0]
     assert not (tmp_path / "out").exists()

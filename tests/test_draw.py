@@ -150,3 +150,42 @@ def test_unreachable_canvas_exit_2_one_line_no_files(tmp_path: Path) -> None:
     assert "Traceback" not in proc.stderr
     assert not out.exists()
     assert list(tmp_path.iterdir()) == [cfg]
+
+
+def test_stroke_passing_near_its_end_is_drawn_whole(tmp_path: Path) -> None:
+    """An O that stops 0.04 mm short of closing comes within ε of its end at its start: it is still drawn whole."""
+    glyphs = tmp_path / "glyphs"
+    glyphs.mkdir()
+    o = (Path(__file__).resolve().parents[1] / "letters" / "O.yaml").read_text()
+    (glyphs / "O.yaml").write_text(o.replace("to: [0.5, 1]", "to: [0.499, 1]"))
+    assert "0.499" in (glyphs / "O.yaml").read_text()
+    out = tmp_path / "out"
+    assert main(["draw", "O", "--letters", str(glyphs), "--ik", "analytic", "--out", str(out)]) == 0
+    report = json.loads((out / "report.json").read_text())
+    assert report["stroke_time_s"]["O:0"] > 1.0  # [s] the 126 mm loop at up to 0.1 m/s
+    trace = read_trace(out / "trace.csv")
+    strokes = read_strokes(out / "strokes.json")
+    ink = strokes.canvas.to_plane(trace.p[np.abs(strokes.canvas.distance(trace.p)) <= INK])
+    assert nearest(strokes.canvas.to_plane(strokes.strokes[0].points), ink).max() <= 5e-4
+
+
+def test_letter_needing_csv_quotes_and_no_stale_outputs(tmp_path: Path) -> None:
+    """A glyph named "," is quoted in trace.csv (which reads back), and an earlier run's files do not linger."""
+    glyphs = tmp_path / "glyphs"
+    glyphs.mkdir()
+    (glyphs / "comma.yaml").write_text('name: ","\nadvance: 0.3\nstrokes:\n  - [[0.1, 0.1], [0.05, -0.1]]\n')
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "video.mp4").write_bytes(b"an earlier run's video")
+    assert main(["draw", "I,", "--letters", str(glyphs), "--ik", "analytic", "--out", str(out)]) == 0
+    trace = read_trace(out / "trace.csv")
+    assert "," in set(trace.letter) and "I" in set(trace.letter)
+    assert not (out / "video.mp4").exists()
+
+
+def test_joint_space_proximity_keeps_the_budgets(tmp_path: Path) -> None:
+    cfg = tmp_path / "joint.yaml"
+    cfg.write_text("scheduler:\n  proximity: joint\n")
+    assert main(["draw", "I", "--config", str(cfg), "--ik", "analytic", "--out", str(tmp_path / "out")]) == 0
+    report = json.loads((tmp_path / "out" / "report.json").read_text())
+    assert report["ok"] and report["max_off_plane_mm"] <= 0.2

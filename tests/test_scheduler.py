@@ -88,17 +88,6 @@ def test_proximity_joint_space() -> None:
         det.set_target(np.zeros(3))
 
 
-def test_proximity_closed_loop_waits_until_the_pen_has_left() -> None:
-    det = ProximityDetector("task", epsilon=1e-3)
-    q = np.zeros(3)
-    home = np.array([1.0, 0.0, 0.0])
-    det.set_target(home, leave_first=True)
-    assert not det.check(home, q)  # at the start of the loop: not reached
-    assert not det.check(home + np.array([0.0015, 0.0, 0.0]), q)  # still within 2ε
-    assert not det.check(home + np.array([0.003, 0.0, 0.0]), q)  # left: now armed
-    assert det.check(home + np.array([0.0005, 0.0, 0.0]), q)  # back: reached
-
-
 def test_proximity_joint_move_in_task_mode() -> None:
     det = ProximityDetector("task", epsilon=1e-3, epsilon_joint=0.01)
     p = np.array([1.0, 0.0, 0.0])

@@ -101,3 +101,10 @@ def test_config_output_loads_back(tmp_path: Path, capsys: pytest.CaptureFixture[
     cfg = tmp_path / "full.yaml"
     cfg.write_text(text)
     assert load_config(cfg) == load_config()
+
+
+def test_plan_into_a_new_folder(tmp_path: Path) -> None:
+    out = tmp_path / "a" / "b" / "i.yaml"
+    assert main(["plan", "I", "--out", str(out)]) == 0
+    assert yaml.safe_load(out.read_text())["moves"]
+    assert sorted(p.name for p in out.parent.iterdir()) == ["i.yaml"]  # no temporary file left

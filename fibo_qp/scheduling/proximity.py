@@ -6,8 +6,8 @@ current via point.
 
 A joint-mode move (the arm turning in place, its pen still) is always checked in joint space, with ε_q.
 
-A closed loop (a stroke such as "O" that ends where it starts) is within ε of its end at its start: for such a
-move the detector is armed only once the pen has been more than 2ε away from the via point (``leave_first``).
+The control loop consults the detector once the generator has handed out the move's last reference, so that a
+stroke passing near its own end point before it gets there (an "O" that ends where it starts) is not cut short.
 """
 
 from __future__ import annotations
@@ -37,22 +37,18 @@ class ProximityDetector:
         self._joint = mode == "joint"  # the space of the current target
         self._target: np.ndarray | None = None
         self._reported = False
-        self._armed = True
 
     @property
     def epsilon(self) -> float:
         """The tolerance of the current target's space: [m] in task space, [rad] in joint space."""
         return self.epsilon_joint if self._joint else self.epsilon_task
 
-    def set_target(
-        self, p_f: np.ndarray, q_f: np.ndarray | None = None, leave_first: bool = False, joint: bool = False
-    ) -> None:
+    def set_target(self, p_f: np.ndarray, q_f: np.ndarray | None = None, joint: bool = False) -> None:
         """A new current via point (the scheduler's ``/via_points``).
 
         Args:
             p_f: The via point [m, world].
             q_f: Its joint configuration [rad] (needed in joint mode).
-            leave_first: Report only after the pen has been more than 2ε away from the via point (a closed loop).
             joint: Check this via point in joint space whatever the mode (a joint-mode move).
         """
         self._joint = joint or self.mode == "joint"
@@ -61,7 +57,6 @@ class ProximityDetector:
             raise ValueError("joint-space proximity needs the via point's joint configuration q_f")
         self._target = np.array(target, dtype=float)
         self._reported = False
-        self._armed = not leave_first
 
     def distance(self, p: np.ndarray, q: np.ndarray) -> float:
         """Distance to the current via point, [m] or [rad] by mode (inf when there is none)."""
@@ -72,13 +67,7 @@ class ProximityDetector:
 
     def check(self, p: np.ndarray, q: np.ndarray) -> bool:
         """True on the first tick the guard holds for the current via point (the ``/hasReached`` event)."""
-        if self._reported:
-            return False
-        distance = self.distance(p, q)
-        if not self._armed:
-            self._armed = distance > 2 * self.epsilon
-            return False
-        if distance > self.epsilon:
+        if self._reported or self.distance(p, q) > self.epsilon:
             return False
         self._reported = True
         return True
