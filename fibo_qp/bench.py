@@ -148,6 +148,8 @@ def run_bench(budget: str = "full") -> dict[str, Any]:
     _log(f"where a control tick's time goes, {b.text!r} ...")
     result["tick_breakdown_us"] = {k: closed_loop.breakdown(b.text, k) for k in ("qp", "analytic")}
     result["real_time_factor"] = {k: loop["drawing"][k]["real_time_factor"] for k in ("qp", "analytic")}
+    _log(f"pen-down time against TOPP-RA, {b.text!r} (needs the optional toppra) ...")
+    result["timing_vs_toppra"] = load_benchmark("bench_timing").run(b.text)
     result["goals"] = goals(result)
     result["elapsed_s"] = time.perf_counter() - t_start
     return result
@@ -210,6 +212,7 @@ def markdown_table(result: dict[str, Any]) -> str:
         + load_benchmark("bench_closed_loop").breakdown_table(result["tick_breakdown_us"]),
         load_benchmark("bench_accuracy").table(result["accuracy"]),
         "Behaviour at the limits (open loop):\n\n" + load_benchmark("bench_limits").table(result["limits"]),
+        load_benchmark("bench_timing").markdown(result["timing_vs_toppra"]),
         "\n".join(["| goal | target | measured | met |", "|---|---|---:|---|", *goal_rows]),
     ]
     return "\n\n".join(parts) + "\n"

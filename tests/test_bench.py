@@ -113,3 +113,15 @@ def test_markdown_and_main_bench(result: dict[str, Any], tmp_path: Path, monkeyp
         assert label in printed
     with pytest.raises(bench.FiboQPError, match="is a folder"):
         bench.main_bench(tmp_path)
+
+
+def test_timing_against_toppra(result: dict[str, Any]) -> None:
+    """With toppra the pen-down time is compared with the time-optimal bound; without it the section says so."""
+    timing = result["timing_vs_toppra"]
+    if "skipped" in timing:
+        assert "toppra is not installed" in timing["skipped"]
+        return
+    total = timing["total"]
+    assert _positive(total["ours_s"]) and _positive(total["bound_s"])
+    assert total["ratio"] == pytest.approx(total["ours_s"] / total["bound_s"])
+    assert total["ratio"] >= 1.0 - 1e-6  # nothing beats the time-optimal bound with the same limits
