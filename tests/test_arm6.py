@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -12,6 +11,7 @@ import mink
 import mujoco
 import numpy as np
 import pytest
+from support import cosine_line
 
 from fibo_qp.canvas import Canvas
 from fibo_qp.config import DEFAULTS_PATH, merge, read_yaml
@@ -202,16 +202,6 @@ def test_axis_task_off_for_the_lab_arm(lab_arm: Robot) -> None:
     ik = QPInverseKinematics(lab_arm, IKSettings.from_mapping(section))
     ik.set_plane([0.19, 0.0, 0.0], [0.0, 0.0, 1.0])
     assert not ik.axis_on and ik.axis_task not in ik.tasks
-
-
-def cosine_line(p0: np.ndarray, p1: np.ndarray, duration: float) -> Callable[[float], TaskState]:
-    def ref(t: float) -> TaskState:
-        s = min(max(t / duration, 0.0), 1.0)
-        alpha = 0.5 * (1.0 - math.cos(math.pi * s))
-        dalpha = 0.5 * math.pi / duration * math.sin(math.pi * s) if 0.0 < t < duration else 0.0
-        return TaskState(p0 + alpha * (p1 - p0), dalpha * (p1 - p0))
-
-    return ref
 
 
 @pytest.mark.parametrize("normal", [TILT_30, WALL], ids=["tilted", "wall"])

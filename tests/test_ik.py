@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import math
-
 import mink
 import mujoco
 import numpy as np
 import pytest
 from mink.exceptions import InvalidTarget, TargetNotSet, TaskDefinitionError
+from support import cosine_line
 
 from fibo_qp.errors import ConfigError, IKError
 from fibo_qp.ik import IKSettings, QPInverseKinematics
@@ -32,18 +31,6 @@ def fk(lab_arm: Robot) -> ForwardKinematics:
 
 def still(p: np.ndarray) -> TaskState:
     return TaskState(np.asarray(p, dtype=float), np.zeros(3))
-
-
-def cosine_line(p0: np.ndarray, p1: np.ndarray, duration: float):
-    """A straight pen move with the smooth profile α(t) = (1 − cos(πt/T)) / 2."""
-
-    def ref(t: float) -> TaskState:
-        s = min(max(t / duration, 0.0), 1.0)
-        alpha = 0.5 * (1.0 - math.cos(math.pi * s))
-        dalpha = 0.5 * math.pi / duration * math.sin(math.pi * s) if 0.0 < t < duration else 0.0
-        return TaskState(p0 + alpha * (p1 - p0), dalpha * (p1 - p0))
-
-    return ref
 
 
 # -- convergence -------------------------------------------------------------------------------------------------

@@ -14,11 +14,6 @@ from fibo_qp.robot import Robot
 
 
 @pytest.fixture(scope="module")
-def kin(lab_arm: Robot) -> AnalyticKinematics:
-    return AnalyticKinematics(lab_arm)
-
-
-@pytest.fixture(scope="module")
 def fk(lab_arm: Robot) -> ForwardKinematics:
     return ForwardKinematics(lab_arm)
 

@@ -13,6 +13,7 @@ from typing import NamedTuple
 import numpy as np
 import pytest
 from ruckig import Trajectory
+from support import vec
 
 from fibo_qp import drawing, path_timing
 from fibo_qp.cli import main
@@ -32,21 +33,6 @@ from fibo_qp.trajectory import LinearMove
 
 CANVAS = np.array([0.19, -0.065, 0.0])  # defaults.yaml canvas origin [m]
 DT = 1e-4  # [s] sampling step of the dense checks
-
-
-def vec(x: float, y: float, z: float = 0.0) -> np.ndarray:
-    """A 3-vector [m]."""
-    return np.array([x, y, z])
-
-
-@pytest.fixture(scope="module")
-def kin(lab_arm: Robot) -> AnalyticKinematics:
-    return AnalyticKinematics(lab_arm)
-
-
-@pytest.fixture(scope="module")
-def settings() -> TimingSettings:
-    return TimingSettings.default()
 
 
 def bowl(origin: np.ndarray) -> list:

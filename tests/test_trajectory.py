@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from support import vec
 
 from fibo_qp.errors import ConfigError, ReachabilityError
 from fibo_qp.kinematics import AnalyticKinematics
@@ -21,21 +22,6 @@ from fibo_qp.trajectory import AlphaProfile, LinearMove, TrajectoryError
 
 CANVAS = np.array([0.19, -0.065, 0.0])  # defaults.yaml canvas origin [m]
 DT = 1e-4  # [s] sampling step of the dense checks
-
-
-def vec(x: float, y: float, z: float) -> np.ndarray:
-    """A 3-vector [m]."""
-    return np.array([x, y, z])
-
-
-@pytest.fixture(scope="module")
-def kin(lab_arm: Robot) -> AnalyticKinematics:
-    return AnalyticKinematics(lab_arm)
-
-
-@pytest.fixture(scope="module")
-def settings() -> TimingSettings:
-    return TimingSettings.default()
 
 
 def joint_extremes(move: LinearMove, kin: AnalyticKinematics, robot: Robot) -> tuple[np.ndarray, np.ndarray]:
