@@ -1,6 +1,6 @@
 """Accuracy of the two inverse kinematics backends on the same reference, open loop.
 
-Every move of a drawing's plan (``fibo_qp.drawing.prepare``: the FIBO plan by default, with the default config) is
+Every move of a drawing's plan (``planning.prepare.prepare``: the FIBO plan by default, with the default config) is
 sampled at the control rate, and the same samples p_r(t), ṗ_r(t) (with the look-ahead p_r(t + dt)) are fed to the
 QP backend (the drawing's settings and plane task; its q_r carried from move to move, from home) and to the
 analytic one. No robot, no tracker: what is compared is the joint reference each backend produces.
@@ -30,11 +30,11 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np
 
-from fibo_qp.drawing import Job, make_ik, prepare
 from fibo_qp.errors import IKError, ReachabilityError
 from fibo_qp.kinematics.forward import ForwardKinematics
 from fibo_qp.kinematics.server import InverseBackend
 from fibo_qp.messages import TaskState
+from fibo_qp.planning.prepare import Job, make_ik, prepare
 
 
 @dataclass

@@ -1,4 +1,4 @@
-"""Closed loop: the whole drawing simulated (``fibo_qp.drawing.prepare`` + ``run``), with each IK backend.
+"""Closed loop: the whole drawing simulated (``fibo_qp.planning.prepare.prepare`` + ``run``), with each IK backend.
 
 At the default rates (500 Hz control, 2 kHz physics) and the default config:
 
@@ -33,8 +33,8 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np
 
-from fibo_qp.drawing import Job, prepare, report_for
-from fibo_qp.drawing import run as run_drawing
+from fibo_qp.planning.prepare import Job, prepare, report_for
+from fibo_qp.planning.prepare import run as run_drawing
 
 BACKENDS = ("qp", "analytic")
 SCALED_CANVAS: dict[str, Any] = {"letter_height": 0.02, "origin": [0.19, -0.138, 0.0]}
@@ -176,14 +176,14 @@ def table(res: dict[str, Any]) -> str:
 
 def _pieces() -> dict[str, tuple[Any, str]]:
     """The parts of a control tick that :func:`breakdown` times: name → (owner, attribute)."""
-    from fibo_qp.ik import QPInverseKinematics
+    from fibo_qp.control.tracker import Tracker
+    from fibo_qp.ik.qp_ik import QPInverseKinematics
     from fibo_qp.kinematics.forward import ForwardKinematics
     from fibo_qp.kinematics.server import AnalyticBackend
+    from fibo_qp.record.trace import TraceRecorder
     from fibo_qp.scheduling.proximity import ProximityDetector
-    from fibo_qp.sim import Simulation, mujoco
-    from fibo_qp.trace import TraceRecorder
-    from fibo_qp.tracker import Tracker
-    from fibo_qp.trajectory import LinearMove
+    from fibo_qp.sim.loop import Simulation, mujoco
+    from fibo_qp.trajectory.moves import LinearMove
 
     return {
         "mj_step1 (sensors)": (mujoco, "mj_step1"),

@@ -25,8 +25,8 @@ import mink
 import numpy as np
 from qpsolvers.warnings import SparseConversionWarning
 
-from fibo_qp.ik import IKSettings, QPInverseKinematics
-from fibo_qp.ik_qp import installed_solvers
+from fibo_qp.ik.box_qp import installed_solvers
+from fibo_qp.ik.qp_ik import IKSettings, QPInverseKinematics
 from fibo_qp.kinematics.server import AnalyticBackend
 from fibo_qp.messages import TaskState
 from fibo_qp.robot import Robot

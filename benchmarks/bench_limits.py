@@ -16,7 +16,7 @@ drawing's IK settings and plane task, and 0.5 s of hold at the end:
   Analytic: peak |q̇_r| and damped ticks; QP: peak |q̇_r|, path error.
 
 For ``fast_line`` and ``near_singular``, ``timed`` gives the same line timed from the joint limits
-(``fibo_qp.timing.time_linear``) for comparison: its duration, and both backends' peak ratio and path error.
+(``fibo_qp.timing.linear.time_linear``) for comparison: its duration, and both backends' peak ratio and path error.
 
 Usage::
 
@@ -37,14 +37,14 @@ from bench_accuracy import OpenLoop, open_loop
 
 from fibo_qp.canvas import Canvas
 from fibo_qp.config import load_config
-from fibo_qp.ik import IKSettings, QPInverseKinematics
+from fibo_qp.ik.qp_ik import IKSettings, QPInverseKinematics
 from fibo_qp.kinematics.analytic import AnalyticKinematics
 from fibo_qp.kinematics.forward import ForwardKinematics
 from fibo_qp.kinematics.server import AnalyticBackend
-from fibo_qp.path import Line
+from fibo_qp.paths.segments import Line
 from fibo_qp.robot import Robot
-from fibo_qp.timing import TimingSettings, time_linear
-from fibo_qp.trajectory import AlphaProfile, LinearMove
+from fibo_qp.timing.linear import TimingSettings, time_linear
+from fibo_qp.trajectory.moves import AlphaProfile, LinearMove
 
 HOLD = 0.5  # [s] of hold after each reference ends
 VELOCITY_TOL = 1e-6  # relative tolerance on the QP's velocity limit

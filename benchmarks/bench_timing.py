@@ -1,6 +1,6 @@
 """Pen-down time against the time-optimal bound (TOPP-RA) on the same pieces, with the same joint limits.
 
-The pieces are the stretches of each stroke between corners (:func:`fibo_qp.path_chain.smooth_runs`): the pen is at
+The pieces are the stretches of each stroke between corners (:func:`fibo_qp.paths.chain.smooth_runs`): the pen is at
 rest at both ends of each, as the plan has it. For each piece the joint path q(σ) (σ the arc length [m]) is the
 analytic IPK sampled every 0.25 mm and interpolated by a cubic spline; TOPP-RA (the optional ``toppra`` package,
 ``pip install fibo_qp[bench]``) computes the least time from rest to rest under |q̇_j| ≤ v_j and |q̈_j| ≤ a_j.
@@ -11,12 +11,12 @@ Three bounds per piece:
 - ``bound_margin``: the limits scaled by ``trajectory.joint_limit_margin`` (what our timing allows itself);
 - ``bound_pen``: the full joint limits plus the pen speed limit (``trajectory.pen_speed``), as our timing has it.
 
-"ours" is the planned pen-down time: the sum of the durations of the plan's ``draw`` moves (``fibo_qp.drawing.
+"ours" is the planned pen-down time: the sum of the durations of the plan's ``draw`` moves (``fibo_qp.planning.prepare.
 prepare``, closed loops such as "O" drawn as one move), per letter and in total. Ratios: ours / bound, and ours /
 (bound / margin), the second a rough allowance for the margin
 (exact for velocity-bound stretches, generous to us for acceleration-bound ones, whose time grows only as
 1/√margin); ours / bound_margin is the exact like-for-like figure. "Ruckig pieces" counts the pieces of the chained
-α(t) profiles of the letter's draw moves (:class:`fibo_qp.path_profile.ChainedRuckigProfile`); the per-tick cost of
+α(t) profiles of the letter's draw moves (``ChainedRuckigProfile``); the per-tick cost of
 the generator (``profile.at`` and ``LinearMove.reference``, median over every draw move) is printed below the table.
 
 Run ``python benchmarks/bench_timing.py [TEXT]``; :func:`run` returns the same figures as a dict.
@@ -45,10 +45,10 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np
 
-from fibo_qp.drawing import prepare
 from fibo_qp.kinematics.analytic import AnalyticKinematics
-from fibo_qp.path_chain import smooth_runs
-from fibo_qp.timing import TimingSettings
+from fibo_qp.paths.chain import smooth_runs
+from fibo_qp.planning.prepare import prepare
+from fibo_qp.timing.linear import TimingSettings
 
 SPACING = 2.5e-4  # [m] joint-path samples and TOPP-RA grid points along a piece
 MISSING = "toppra is not installed (pip install 'fibo_qp[bench]' or pip install toppra): timing benchmark skipped"
@@ -99,7 +99,7 @@ def run(text: str = "FIBO", overrides: dict[str, Any] | None = None) -> dict[str
 
     Args:
         text: The text to plan.
-        overrides: Config overrides passed to :func:`fibo_qp.drawing.prepare`.
+        overrides: Config overrides passed to :func:`fibo_qp.planning.prepare.prepare`.
 
     Returns:
         ``{"skipped": reason}`` without toppra; otherwise the margin, the plan's pen-down and total durations [s],

@@ -34,9 +34,9 @@ def main() -> None:
         out = Path(tmp) / "fibo"
         fibo_qp("draw", "FIBO", "--video", "--out", str(out))
         shutil.copy(out / "drawing.png", DOCS / "fibo_drawing.png")
+        from fibo_qp.record.files import read_strokes, read_trace
         from fibo_qp.robot import Robot
-        from fibo_qp.trace_io import read_strokes, read_trace
-        from fibo_qp.video import render_frame
+        from fibo_qp.viz.video import render_frame
 
         trace = read_trace(out / "trace.csv")
         render_frame(

@@ -2,7 +2,7 @@
 
 The canvas frame is (u, v, normal): ``u`` the writing direction, ``normal`` the plane normal pointing from the surface
 toward the pen, and ``v = normal × u`` the glyphs' "up". A glyph point (x, y) [cap heights] of glyph i lands at
-``origin + letter_height · ((x + offset_i)·u + y·v)`` (see :func:`fibo_qp.scheduling.letters.layout`).
+``origin + letter_height · ((x + offset_i)·u + y·v)`` (see :func:`fibo_qp.text.layout.layout`).
 
 Checks (each failure a one-line :class:`~fibo_qp.errors.ConfigError` naming the source, the key, the value and the
 fix): vectors of 3 finite numbers; ``normal`` non-zero; ``u`` a unit vector (| |u| − 1 | ≤ 1e-6), not parallel to

@@ -78,7 +78,7 @@ def _fail(message: str) -> int:
 
 
 def cmd_letters(args: argparse.Namespace) -> int:
-    from fibo_qp.scheduling.glyphs import LETTERS_DIR, load_glyphs
+    from fibo_qp.text.glyphs import LETTERS_DIR, load_glyphs
 
     glyphs = load_glyphs([LETTERS_DIR, *(args.letters or [])])
     names = sorted(glyphs)
@@ -91,7 +91,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from fibo_qp.bench import main_bench
 
     if args.out is not None:
-        from fibo_qp.drawing import check_writable
+        from fibo_qp.planning.prepare import check_writable
 
         check_writable(args.out.parent if str(args.out.parent) else Path("."))
     return main_bench(args.out)
@@ -117,9 +117,9 @@ def _overrides(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def cmd_plan(args: argparse.Namespace) -> int:
-    from fibo_qp import drawing
     from fibo_qp.kinematics import ForwardKinematics
-    from fibo_qp.scheduling.viafile import plan_document, write_plan
+    from fibo_qp.planning import prepare as drawing
+    from fibo_qp.planning.viafile import plan_document, write_plan
 
     out: Path = args.out
     if out.is_dir():
@@ -138,19 +138,19 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
 
 def cmd_draw(args: argparse.Namespace) -> int:
-    from fibo_qp import drawing
-    from fibo_qp.terminal import Progress, print_report
+    from fibo_qp.planning import prepare as drawing
+    from fibo_qp.viz.terminal import Progress, print_report
 
     if args.video_speed <= 0 or args.video_speed != args.video_speed:
         return _fail(f"--video-speed {args.video_speed}: must be a number > 0")
     overrides = _overrides(args)
     drawing.check_writable(args.out)
     if args.viewer:
-        from fibo_qp.viewer import check_display
+        from fibo_qp.viz.viewer import check_display
 
         check_display()
     if args.video:
-        from fibo_qp.gl import choose_gl_backend
+        from fibo_qp.viz.gl import choose_gl_backend
 
         choose_gl_backend()
     if args.command == "run":
@@ -165,21 +165,21 @@ def cmd_draw(args: argparse.Namespace) -> int:
     report = drawing.report_for(job, result, strokes_doc)
 
     def pictures(folder: Path) -> None:
-        from fibo_qp.render import render_drawing, render_plots
-        from fibo_qp.trace_io import read_strokes
+        from fibo_qp.record.files import read_strokes
+        from fibo_qp.viz.render import render_drawing, render_plots
 
         strokes = read_strokes(folder / "strokes.json")
         render_drawing(result.trace, strokes, folder / "drawing.png")
         render_plots(result.trace, strokes, folder / "plots.png")
         if args.video:
-            from fibo_qp.video import render_video
+            from fibo_qp.viz.video import render_video
 
             render_video(job.robot, result.trace, strokes, folder / "video.mp4", speed=args.video_speed)
 
     drawing.write_outputs(args.out, job, result, report, strokes_doc, extra=pictures)
     print_report(report, args.out)
     if args.viewer:
-        from fibo_qp.viewer import replay
+        from fibo_qp.viz.viewer import replay
 
         replay(job.robot, result.trace)
     return EXIT_OK if report["ok"] else EXIT_VIOLATION

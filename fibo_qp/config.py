@@ -294,3 +294,8 @@ def commented_defaults(robot: str | None = None) -> str:
         "# and pass it with --config FILE: a partial file is merged over these defaults key by key.",
     ]
     return "\n".join(header + lines[2:]) + "\n"
+
+
+def default_section(name: str) -> dict[str, Any]:
+    """One section of the packaged defaults (``defaults.yaml``), as a new dict."""
+    return dict(read_yaml(DEFAULTS_PATH)[name])

@@ -10,7 +10,7 @@ import pytest
 
 from fibo_qp.kinematics.analytic import AnalyticKinematics
 from fibo_qp.robot import Robot
-from fibo_qp.timing import TimingSettings
+from fibo_qp.timing.linear import TimingSettings
 
 
 @pytest.fixture(scope="session")

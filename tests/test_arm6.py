@@ -15,19 +15,19 @@ from support import cosine_line
 
 from fibo_qp.canvas import Canvas
 from fibo_qp.config import DEFAULTS_PATH, merge, read_yaml
-from fibo_qp.drawing import Job, prepare, report_for, run
 from fibo_qp.errors import ModelError, ReachabilityError
-from fibo_qp.ik import PEN_AXIS, IKSettings, QPInverseKinematics
+from fibo_qp.ik.qp_ik import PEN_AXIS, IKSettings, QPInverseKinematics
 from fibo_qp.kinematics.analytic import AnalyticKinematics
 from fibo_qp.kinematics.forward import ForwardKinematics
 from fibo_qp.kinematics.numeric import NumericIK, pen_axis_errors
 from fibo_qp.messages import TaskState
-from fibo_qp.path import Arc, Line
-from fibo_qp.path_chain import PathChain
+from fibo_qp.paths.chain import PathChain
+from fibo_qp.paths.segments import Arc, Line
+from fibo_qp.planning.prepare import Job, prepare, report_for, run
+from fibo_qp.record.files import Trace
 from fibo_qp.robot import Robot
-from fibo_qp.scheduling.letters import stroke_points
-from fibo_qp.timing import TimingSettings, path_grid
-from fibo_qp.trace_io import Trace
+from fibo_qp.text.layout import stroke_points
+from fibo_qp.timing.linear import TimingSettings, path_grid
 
 DT = 0.002  # control period [s]
 TABLE = np.array([0.0, 0.0, 1.0])  # the folder config's canvas normal

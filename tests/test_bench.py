@@ -15,7 +15,7 @@ from typing import Any
 import pytest
 
 from fibo_qp import bench
-from fibo_qp.ik_qp import installed_solvers
+from fibo_qp.ik.box_qp import installed_solvers
 
 
 @pytest.fixture(scope="module")

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from fibo_qp.drawing import prepare, report_for, run
+from fibo_qp.planning.prepare import prepare, report_for, run
 
 S30, C30 = math.sin(math.pi / 6), math.cos(math.pi / 6)
 CANVASES = {

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fibo_qp.drawing import prepare_segments, report_for, run
-from fibo_qp.path import Arc, Line
+from fibo_qp.paths.segments import Arc, Line
+from fibo_qp.planning.prepare import prepare_segments, report_for, run
 
 
 @pytest.mark.parametrize("ik", ["qp", "analytic"])

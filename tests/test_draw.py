@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from fibo_qp.cli import main
-from fibo_qp.trace_io import read_strokes, read_trace
+from fibo_qp.record.files import read_strokes, read_trace
 
 INK = 1e-3  # [m] the pen leaves ink within 1 mm of the plane (CONTRACT.md)
 

@@ -9,12 +9,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from fibo_qp.analysis.report import path_errors
 from fibo_qp.canvas import Canvas
 from fibo_qp.cli import main
 from fibo_qp.kinematics import ForwardKinematics
-from fibo_qp.report import path_errors
+from fibo_qp.record.files import read_trace
 from fibo_qp.robot import Robot
-from fibo_qp.trace_io import read_trace
 
 
 def draw(tmp_path: Path, name: str, faults: str, *argv: str, text: str = "I") -> tuple[int, dict, Path]:

@@ -10,9 +10,9 @@ from mink.exceptions import InvalidTarget, TargetNotSet, TaskDefinitionError
 from support import cosine_line
 
 from fibo_qp.errors import ConfigError, IKError
-from fibo_qp.ik import IKSettings, QPInverseKinematics
-from fibo_qp.ik_limits import BoxLimits
-from fibo_qp.ik_qp import INF, installed_solvers
+from fibo_qp.ik.box_qp import INF, installed_solvers
+from fibo_qp.ik.limits import BoxLimits
+from fibo_qp.ik.qp_ik import IKSettings, QPInverseKinematics
 from fibo_qp.kinematics import ForwardKinematics, KinematicsServer
 from fibo_qp.kinematics.server import AnalyticBackend
 from fibo_qp.messages import TaskState

@@ -14,9 +14,9 @@ from hypothesis import strategies as st
 
 from fibo_qp.canvas import Canvas
 from fibo_qp.errors import LetterError
-from fibo_qp.path import Arc, Line
-from fibo_qp.scheduling.glyphs import LETTERS_DIR, Glyph, GlyphArc, load_glyph, load_glyphs
-from fibo_qp.scheduling.letters import layout, stroke_points
+from fibo_qp.paths.segments import Arc, Line
+from fibo_qp.text.glyphs import LETTERS_DIR, Glyph, GlyphArc, load_glyph, load_glyphs
+from fibo_qp.text.layout import layout, stroke_points
 
 LETTER_FILES = sorted(LETTERS_DIR.glob("*.yaml"))
 GLYPHS = load_glyphs([LETTERS_DIR])

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fibo_qp.drawing import prepare
+from fibo_qp.planning.prepare import prepare
 
 
 def test_moves_in_order_and_clear_of_the_canvas() -> None:

@@ -18,11 +18,11 @@ import numpy as np
 import pytest
 from matplotlib.image import imread
 
-from fibo_qp import gl, video
 from fibo_qp.kinematics.analytic import AnalyticKinematics
-from fibo_qp.render import DPI, drawing_figure, path_errors, render_drawing, render_plots
+from fibo_qp.record.files import TraceFormatError, ink_mask, read_strokes, read_trace
 from fibo_qp.robot import Robot
-from fibo_qp.trace_io import TraceFormatError, ink_mask, read_strokes, read_trace
+from fibo_qp.viz import gl, video
+from fibo_qp.viz.render import DPI, drawing_figure, path_errors, render_drawing, render_plots
 
 CANVAS = {
     "origin": [0.19, -0.065, 0.0],

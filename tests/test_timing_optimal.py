@@ -15,21 +15,22 @@ import pytest
 from ruckig import Trajectory
 from support import vec
 
-from fibo_qp import drawing, path_timing
 from fibo_qp.cli import main
 from fibo_qp.errors import ConfigError
 from fibo_qp.kinematics import AnalyticKinematics
 from fibo_qp.kinematics.forward import ForwardKinematics
-from fibo_qp.path import Arc, Line
-from fibo_qp.path_chain import PathChain, smooth_runs, tangent_angle
-from fibo_qp.path_pieces import change_distance
-from fibo_qp.path_profile import ChainedRuckigProfile, PieceLimits, ProfileError, plan_piece
-from fibo_qp.path_timing import fastest_velocity
+from fibo_qp.paths.chain import PathChain, smooth_runs, tangent_angle
+from fibo_qp.paths.segments import Arc, Line
+from fibo_qp.planning import prepare as drawing
+from fibo_qp.planning.plan import build_plan
+from fibo_qp.record.files import read_trace
 from fibo_qp.robot import Robot
-from fibo_qp.scheduling.plan import build_plan
-from fibo_qp.timing import TimingSettings, path_grid, time_linear, time_linear_uniform
-from fibo_qp.trace_io import read_trace
-from fibo_qp.trajectory import LinearMove
+from fibo_qp.timing import path as path_timing
+from fibo_qp.timing.linear import TimingSettings, path_grid, time_linear, time_linear_uniform
+from fibo_qp.timing.path import fastest_velocity
+from fibo_qp.timing.pieces import change_distance
+from fibo_qp.trajectory.chained import ChainedRuckigProfile, PieceLimits, ProfileError, plan_piece
+from fibo_qp.trajectory.moves import LinearMove
 
 CANVAS = np.array([0.19, -0.065, 0.0])  # defaults.yaml canvas origin [m]
 DT = 1e-4  # [s] sampling step of the dense checks

@@ -6,10 +6,10 @@ import mujoco
 import numpy as np
 import pytest
 
+from fibo_qp.control.tracker import Tracker, per_joint
 from fibo_qp.errors import ConfigError
 from fibo_qp.messages import JointState, JointTrajectoryPoint
 from fibo_qp.robot import Robot
-from fibo_qp.tracker import Tracker, per_joint
 
 LIMIT = np.array([1.0, 1.0, 1.0])
 

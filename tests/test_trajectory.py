@@ -10,15 +10,15 @@ from support import vec
 
 from fibo_qp.errors import ConfigError, ReachabilityError
 from fibo_qp.kinematics import AnalyticKinematics
-from fibo_qp.path import Arc, Line
+from fibo_qp.paths.segments import Arc, Line
 from fibo_qp.robot import Robot
-from fibo_qp.timing import (
+from fibo_qp.timing.linear import (
     TimingSettings,
     sample_joint_path,
     time_joint,
     time_linear,
 )
-from fibo_qp.trajectory import AlphaProfile, LinearMove, TrajectoryError
+from fibo_qp.trajectory.moves import AlphaProfile, LinearMove, TrajectoryError
 
 CANVAS = np.array([0.19, -0.065, 0.0])  # defaults.yaml canvas origin [m]
 DT = 1e-4  # [s] sampling step of the dense checks

@@ -1,9 +1,9 @@
-"""Inverse position kinematics for any arm, by converging the QP of :mod:`fibo_qp.ik`, and a joint-path sampler.
+"""Inverse position kinematics for any arm, by converging the QP of :mod:`fibo_qp.ik.qp_ik`, and a joint-path sampler.
 
-Planning needs q(s) along each move's path, with q′(s) and q″(s) for the timing (:mod:`fibo_qp.timing`). For the
+Planning needs q(s) along each move's path, with q′(s) and q″(s) for the timing (:mod:`fibo_qp.timing.linear`). For the
 lab's 3-joint arm the closed form gives them; for an arm with more joints than the pen's position fixes, the joint
 path is whichever the QP picks among many, so it is computed by the QP itself. :class:`NumericIK` repeats the
-control-tick QP of :class:`~fibo_qp.ik.QPInverseKinematics` on its own q — the same tasks and costs (pen position,
+control-tick QP of :class:`~fibo_qp.ik.qp_ik.QPInverseKinematics` on its own q — the same tasks and costs (pen position,
 pen axis along −n, posture toward home, plane), the joint-range limits, no velocity limit — until the step
 vanishes: a Gauss-Newton iteration on Σ‖W e‖², whose fixed point is where the control-tick QP settles for a pen
 at rest. Then a few more steps with the posture task off take out the posture task's small bias (≤ ~10 µm on the pen
@@ -27,10 +27,10 @@ import numpy as np
 import numpy.typing as npt
 
 from fibo_qp.errors import IKError, ReachabilityError
-from fibo_qp.ik import PEN_AXIS, IKSettings, QPInverseKinematics
+from fibo_qp.ik.qp_ik import PEN_AXIS, IKSettings, QPInverseKinematics
 from fibo_qp.robot import Robot
-from fibo_qp.timing import JointPathSamples
-from fibo_qp.trajectory import PathLike
+from fibo_qp.timing.linear import JointPathSamples
+from fibo_qp.trajectory.moves import PathLike
 
 #: Path length [m] between the finite-difference samples of q′ and q″.
 FD_STEP = 1e-4
@@ -45,7 +45,7 @@ def pen_axis_errors(robot: Robot, q: npt.ArrayLike, normal: npt.ArrayLike) -> np
     """Angle between the pen axis and −``normal`` (into the canvas) at each row of ``q``.
 
     Args:
-        robot: The arm; its pen axis is :data:`fibo_qp.ik.PEN_AXIS` of the ``pen_tip`` site (the site's z axis).
+        robot: The arm; its pen axis is :data:`fibo_qp.ik.qp_ik.PEN_AXIS` of the ``pen_tip`` site (the site's z axis).
         q: Joint positions [rad], shape (T, n), in the robot's joint order.
         normal: Canvas normal (world, pointing from the surface toward the pen), shape (3,), any length.
 
@@ -71,7 +71,7 @@ class NumericIK:
 
     Args:
         robot: The arm.
-        settings: The QP's settings (``fibo_qp.ik.IKSettings``: costs, damping, solver); the same as the control
+        settings: The QP's settings (``fibo_qp.ik.qp_ik.IKSettings``: costs, damping, solver); the same as the control
             loop's, so that the joint path planned is the one it follows.
         canvas_normal: Canvas normal (world, toward the pen): the pen axis task aims the pen along −n, when
             ``settings.axis_cost`` > 0. None: no axis task.
@@ -170,7 +170,7 @@ class NumericIK:
 
         Args:
             path: The pen's path p(s), s in [0, 1] (a Line, an Arc or a PathChain, whose ``breaks`` are its joins).
-            s_grid: Path parameters, increasing, shape (k,) (e.g. :func:`fibo_qp.timing.path_grid`).
+            s_grid: Path parameters, increasing, shape (k,) (e.g. :func:`fibo_qp.timing.linear.path_grid`).
             q_seed: Where the first sample's iteration starts [rad], shape (n,): the configuration at the path's
                 start (the previous move's last sample, or home).
 

@@ -8,7 +8,7 @@ returns the one it publishes.
 Inverse backends:
 
 - ``"analytic"``: q_r = IPK(p_r(t)), q̇_r = IVK(q_r, ṗ_r(t)), closed form (lab arm only);
-- ``"qp"``: a QP step on mink that integrates its own q_r toward p_r(t + dt) (:mod:`fibo_qp.ik`).
+- ``"qp"``: a QP step on mink that integrates its own q_r toward p_r(t + dt) (:mod:`fibo_qp.ik.qp_ik`).
 """
 
 from __future__ import annotations
@@ -83,7 +83,7 @@ class KinematicsServer:
             if backend == "analytic":
                 self.inverse = AnalyticBackend(robot)
             elif backend == "qp":
-                from fibo_qp.ik import QPInverseKinematics
+                from fibo_qp.ik.qp_ik import QPInverseKinematics
 
                 self.inverse = QPInverseKinematics(robot)
             elif isinstance(backend, str):
