@@ -34,7 +34,8 @@ from fibo_qp.errors import IKError, ReachabilityError
 from fibo_qp.kinematics.forward import ForwardKinematics
 from fibo_qp.kinematics.server import InverseBackend
 from fibo_qp.messages import TaskState
-from fibo_qp.planning.prepare import Job, make_ik, prepare
+from fibo_qp.planning.prepare import Job, prepare
+from fibo_qp.sim.runner import make_ik
 
 
 @dataclass

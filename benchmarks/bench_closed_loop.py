@@ -33,8 +33,9 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np
 
-from fibo_qp.planning.prepare import Job, prepare, report_for
-from fibo_qp.planning.prepare import run as run_drawing
+from fibo_qp.analysis.report import build_report
+from fibo_qp.planning.prepare import Job, prepare
+from fibo_qp.sim.runner import simulate as run_drawing
 
 BACKENDS = ("qp", "analytic")
 SCALED_CANVAS: dict[str, Any] = {"letter_height": 0.02, "origin": [0.19, -0.138, 0.0]}
@@ -51,7 +52,7 @@ def measure(job: Job, backend: str) -> dict[str, Any]:
     """Simulate ``job`` with ``backend``; the loop's figures and the limit report's verdict."""
     job = dataclasses.replace(job, ik_name=backend)
     result = run_drawing(job)
-    report = report_for(job, result, job.strokes_doc())
+    report = build_report(job, result).to_dict()
     ik_us = result.ik_step_s * 1e6
     ticks = len(result.trace.t)
     return {
@@ -180,7 +181,7 @@ def _pieces() -> dict[str, tuple[Any, str]]:
     from fibo_qp.ik.qp_ik import QPInverseKinematics
     from fibo_qp.kinematics.forward import ForwardKinematics
     from fibo_qp.kinematics.server import AnalyticBackend
-    from fibo_qp.record.trace import TraceRecorder
+    from fibo_qp.record.recorder import TraceRecorder
     from fibo_qp.scheduling.proximity import ProximityDetector
     from fibo_qp.sim.loop import Simulation, mujoco
     from fibo_qp.trajectory.moves import LinearMove

@@ -34,15 +34,16 @@ def main() -> None:
         out = Path(tmp) / "fibo"
         fibo_qp("draw", "FIBO", "--video", "--out", str(out))
         shutil.copy(out / "drawing.png", DOCS / "fibo_drawing.png")
-        from fibo_qp.record.files import read_strokes, read_trace
+        from fibo_qp.record.trace import read_trace
         from fibo_qp.robot import Robot
+        from fibo_qp.strokes import Strokes
         from fibo_qp.viz.video import render_frame
 
         trace = read_trace(out / "trace.csv")
         render_frame(
             Robot.load("lab_arm"),
             trace,
-            read_strokes(out / "strokes.json"),
+            Strokes.read(out / "strokes.json"),
             DOCS / "fibo_frame.png",
             t=float(trace.t[-1]) * 0.8,
         )

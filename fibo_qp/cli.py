@@ -91,7 +91,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from fibo_qp.bench import main_bench
 
     if args.out is not None:
-        from fibo_qp.planning.prepare import check_writable
+        from fibo_qp.record.outputs import check_writable
 
         check_writable(args.out.parent if str(args.out.parent) else Path("."))
     return main_bench(args.out)
@@ -118,14 +118,15 @@ def _overrides(args: argparse.Namespace) -> dict[str, Any]:
 
 def cmd_plan(args: argparse.Namespace) -> int:
     from fibo_qp.kinematics import ForwardKinematics
-    from fibo_qp.planning import prepare as drawing
+    from fibo_qp.planning.prepare import prepare
     from fibo_qp.planning.viafile import plan_document, write_plan
+    from fibo_qp.record.outputs import check_writable
 
     out: Path = args.out
     if out.is_dir():
         return _fail(f"--out {out}: is a folder; give the path of the YAML file to write")
-    drawing.check_writable(out.parent if str(out.parent) else Path("."))
-    job = drawing.prepare(args.text, args.config, args.letters, _overrides(args))
+    check_writable(out.parent if str(out.parent) else Path("."))
+    job = prepare(args.text, args.config, args.letters, _overrides(args))
     start = ForwardKinematics(job.robot).position(job.robot.q_home)
     doc = plan_document(job.moves, job.text, job.robot.name, start)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -138,13 +139,15 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
 
 def cmd_draw(args: argparse.Namespace) -> int:
-    from fibo_qp.planning import prepare as drawing
+    from fibo_qp.api import run_job
+    from fibo_qp.planning.prepare import prepare, prepare_plan
+    from fibo_qp.record.outputs import check_writable
     from fibo_qp.viz.terminal import Progress, print_report
 
     if args.video_speed <= 0 or args.video_speed != args.video_speed:
         return _fail(f"--video-speed {args.video_speed}: must be a number > 0")
     overrides = _overrides(args)
-    drawing.check_writable(args.out)
+    check_writable(args.out)
     if args.viewer:
         from fibo_qp.viz.viewer import check_display
 
@@ -156,33 +159,18 @@ def cmd_draw(args: argparse.Namespace) -> int:
     if args.command == "run":
         if not args.plan.is_file():
             return _fail(f"{args.plan}: no such via-point file")
-        job = drawing.prepare_plan(args.plan, args.config, overrides)
+        job = prepare_plan(args.plan, args.config, overrides)
     else:
-        job = drawing.prepare(args.text, args.config, args.letters, overrides)
+        job = prepare(args.text, args.config, args.letters, overrides)
     with Progress(total=sum(m.duration for m in job.moves), label=f"drawing {job.text!r}") as bar:
-        result = drawing.run(job, progress=bar.update)
-    strokes_doc = job.strokes_doc()
-    report = drawing.report_for(job, result, strokes_doc)
-
-    def pictures(folder: Path) -> None:
-        from fibo_qp.record.files import read_strokes
-        from fibo_qp.viz.render import render_drawing, render_plots
-
-        strokes = read_strokes(folder / "strokes.json")
-        render_drawing(result.trace, strokes, folder / "drawing.png")
-        render_plots(result.trace, strokes, folder / "plots.png")
-        if args.video:
-            from fibo_qp.viz.video import render_video
-
-            render_video(job.robot, result.trace, strokes, folder / "video.mp4", speed=args.video_speed)
-
-    drawing.write_outputs(args.out, job, result, report, strokes_doc, extra=pictures)
-    print_report(report, args.out)
+        drawing = run_job(job, progress=bar.update)
+    drawing.save(args.out, video=args.video, video_speed=args.video_speed)
+    print_report(drawing.report.to_dict(), args.out)
     if args.viewer:
         from fibo_qp.viz.viewer import replay
 
-        replay(job.robot, result.trace)
-    return EXIT_OK if report["ok"] else EXIT_VIOLATION
+        replay(job.robot, drawing.result.trace)
+    return EXIT_OK if drawing.ok else EXIT_VIOLATION
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -222,13 +222,13 @@ def _check_leaf(key: str, value: Any, spec: Key, source: str) -> None:
 
 
 def load_config(
-    user_path: Path | None = None,
+    user_path: Path | Mapping[str, Any] | None = None,
     overrides: Mapping[str, Any] | None = None,
 ) -> dict[str, Any]:
     """The full, validated config: defaults ← robot folder's ``config.yaml`` ← ``user_path`` ← ``overrides``.
 
     Args:
-        user_path: The user's YAML file (``--config``), partial.
+        user_path: The user's YAML file (``--config``), partial; or a mapping of the same shape (the Python API).
         overrides: Values from the command line, e.g. ``{"robot": "lab_arm", "ik": {"backend": "analytic"}}``.
 
     Raises:
@@ -237,8 +237,12 @@ def load_config(
     from fibo_qp.robot import MODELS_DIR
 
     defaults = read_yaml(DEFAULTS_PATH)
-    user = read_yaml(user_path) if user_path is not None else {}
-    validate(user, str(user_path))
+    if isinstance(user_path, Mapping):
+        user, user_source = copy.deepcopy(dict(user_path)), "config"
+    else:
+        user = read_yaml(user_path) if user_path is not None else {}
+        user_source = str(user_path) if user_path is not None else "config"
+    validate(user, user_source)
     cli = dict(overrides or {})
     validate(cli, "command line")
     robot = cli.get("robot", user.get("robot", defaults["robot"]))
@@ -252,8 +256,7 @@ def load_config(
     ratio = physics / control
     if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
         raise ConfigError(
-            f"{user_path or 'config'}: sim.physics_rate = {physics} must be a whole multiple of "
-            f"sim.control_rate = {control}"
+            f"{user_source}: sim.physics_rate = {physics} must be a whole multiple of sim.control_rate = {control}"
         )
     return config
 

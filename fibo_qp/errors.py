@@ -54,7 +54,3 @@ class IKError(FiboQPError):
         self.q = np.array(q, dtype=float)
         self.target = np.array(target, dtype=float)
         self.status = status
-
-
-class TrackingError(FiboQPError):
-    """The robot did not follow the plan (a via point not reached in time)."""

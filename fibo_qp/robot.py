@@ -20,6 +20,7 @@ import mujoco
 import numpy as np
 
 from fibo_qp.errors import ModelError
+from fibo_qp.limits import JointLimits
 
 MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
 DEFAULT_ROBOT = "lab_arm"
@@ -68,6 +69,13 @@ class Robot:
     acceleration_limit: np.ndarray
     pen_site_id: int
     q_home: np.ndarray
+
+    @property
+    def limits(self) -> JointLimits:
+        """The joint limits (names, velocity, acceleration, range)."""
+        return JointLimits(
+            list(self.joint_names), self.velocity_limit, self.acceleration_limit, self.q_lower, self.q_upper
+        )
 
     @property
     def nq(self) -> int:

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 from support import cosine_line
 
+from fibo_qp.analysis.report import build_report
 from fibo_qp.canvas import Canvas
 from fibo_qp.config import DEFAULTS_PATH, merge, read_yaml
 from fibo_qp.errors import ModelError, ReachabilityError
@@ -23,10 +24,10 @@ from fibo_qp.kinematics.numeric import NumericIK, pen_axis_errors
 from fibo_qp.messages import TaskState
 from fibo_qp.paths.chain import PathChain
 from fibo_qp.paths.segments import Arc, Line
-from fibo_qp.planning.prepare import Job, prepare, report_for, run
-from fibo_qp.record.files import Trace
+from fibo_qp.planning.prepare import Job, prepare
+from fibo_qp.record.trace import Trace
 from fibo_qp.robot import Robot
-from fibo_qp.text.layout import stroke_points
+from fibo_qp.sim.runner import simulate as run
 from fibo_qp.timing.linear import TimingSettings, path_grid
 
 DT = 0.002  # control period [s]
@@ -374,7 +375,7 @@ def draw(text: str, canvas: dict[str, Any]) -> Drawn:
     """Plan, simulate and report ``text`` on the ur5e with the project's own pipeline (``fibo-qp draw``'s)."""
     job = prepare(text, overrides={"robot": "ur5e", "canvas": canvas})
     result = run(job)
-    report = report_for(job, result, job.strokes_doc())
+    report = build_report(job, result).to_dict()
     down = result.trace.pen_down.astype(bool)
     return Drawn(job, result.trace, report, pen_axis_errors(job.robot, result.trace.q[down], job.canvas.normal))
 
@@ -416,7 +417,7 @@ def test_every_stroke_inked_and_no_ink_elsewhere(drawn: Drawn) -> None:
     canvas = job.canvas
     assert [(ws.letter, ws.stroke) for ws in job.strokes] == [("B", 0), ("B", 1), ("O", 0)]
     ink = canvas.to_plane(trace.p[np.abs(canvas.distance(trace.p)) <= 1e-3])
-    intended = [canvas.to_plane(stroke_points(ws, 1e-4)) for ws in job.strokes]
+    intended = [canvas.to_plane(ws.sample(1e-4)) for ws in job.strokes]
     assert nearest(ink, np.concatenate(intended)).max() <= 5e-4  # [m]
     for ws, points in zip(job.strokes, intended, strict=True):
         assert nearest(points, ink).max() <= 5e-4, f"stroke {ws.letter}:{ws.stroke} has a gap"
@@ -429,7 +430,8 @@ def test_starts_and_ends_at_home_turning_the_pen_in_place(drawn: Drawn) -> None:
     """The arm starts at its home keyframe, turns its pen onto the normal without moving it, and turns it back."""
     job, trace = drawn.job, drawn.trace
     robot = job.robot
-    assert job.moves[0].mode == "turn" and job.moves[-1].mode == "turn"
+    assert job.moves[0].reached_in_joint_space and job.moves[-1].reached_in_joint_space  # the turns
+    assert job.moves[0].pen_axis(0.0) is not None and job.moves[1].pen_axis(0.0) is None
     np.testing.assert_allclose(trace.q[0], robot.q_home, atol=1e-12)
     np.testing.assert_allclose(trace.q[-1], robot.q_home, atol=0.01)  # [rad] within the joint-space ε of home
     p_home = ForwardKinematics(robot).position(robot.q_home)

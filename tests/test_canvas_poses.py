@@ -6,7 +6,9 @@ import math
 
 import pytest
 
-from fibo_qp.planning.prepare import prepare, report_for, run
+from fibo_qp.analysis.report import build_report
+from fibo_qp.planning.prepare import prepare
+from fibo_qp.sim.runner import simulate as run
 
 S30, C30 = math.sin(math.pi / 6), math.cos(math.pi / 6)
 CANVASES = {
@@ -22,7 +24,7 @@ CANVASES = {
 def test_lab_arm_on_any_canvas(pose: str, ik: str) -> None:
     job = prepare("FI", overrides={"canvas": CANVASES[pose], "ik": {"backend": ik}})
     result = run(job)
-    report = report_for(job, result, job.strokes_doc())
+    report = build_report(job, result).to_dict()
     assert report["ok"], report["violations"]
     assert report["max_path_error_mm"] <= 0.3
     assert report["max_off_plane_mm"] <= 0.2

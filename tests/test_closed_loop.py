@@ -6,8 +6,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from fibo_qp.analysis.report import build_report
 from fibo_qp.paths.segments import Arc, Line
-from fibo_qp.planning.prepare import prepare_segments, report_for, run
+from fibo_qp.planning.prepare import prepare_segments
+from fibo_qp.sim.runner import simulate as run
 
 
 @pytest.mark.parametrize("ik", ["qp", "analytic"])
@@ -18,7 +20,7 @@ def test_line_and_half_circle(ik: str) -> None:
     job = prepare_segments([[line], [half]], overrides={"ik": {"backend": ik}})
     assert half.radius == pytest.approx(0.02) and half.sweep == pytest.approx(np.pi)
     result = run(job)
-    report = report_for(job, result, job.strokes_doc())
+    report = build_report(job, result).to_dict()
     assert report["final_state"] == "DONE"
     assert report["max_path_error_mm"] <= 0.3
     assert report["max_off_plane_mm"] <= 0.2
@@ -35,9 +37,9 @@ def test_qp_velocity_bound_counted_when_it_binds() -> None:
     overrides = {"ik": {"backend": "qp", "velocity_limit_scale": 0.5}}
     job = prepare_segments([[line]], overrides=overrides)
     result = run(job)
-    report = report_for(job, result, job.strokes_doc())
+    report = build_report(job, result).to_dict()
     assert report["ik_limited_steps"]["velocity"] > 50
     nominal = prepare_segments([[line]], overrides={"ik": {"backend": "qp"}})
-    nominal_report = report_for(nominal, run(nominal), nominal.strokes_doc())
+    nominal_report = build_report(nominal, run(nominal)).to_dict()
     assert nominal_report["ik_limited_steps"] == {"velocity": 0, "range": 0}
     assert report["max_path_error_mm"] > nominal_report["max_path_error_mm"]

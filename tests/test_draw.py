@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 from fibo_qp.cli import main
-from fibo_qp.record.files import read_strokes, read_trace
+from fibo_qp.record.trace import read_trace
+from fibo_qp.strokes import Strokes
 
 INK = 1e-3  # [m] the pen leaves ink within 1 mm of the plane (CONTRACT.md)
 
@@ -67,7 +68,7 @@ def test_figures_within_budget_and_recomputed_from_trace(drawn: tuple[str, Path,
     ik, out, _ = drawn
     report = json.loads((out / "report.json").read_text())
     trace = read_trace(out / "trace.csv")
-    strokes = read_strokes(out / "strokes.json")
+    strokes = Strokes.read(out / "strokes.json")
     canvas = strokes.canvas
     assert report["ik"] == ik and report["text"] == "FI" and report["ok"] is True
     # Recompute the pen-down figures independently: in-plane distance to a densified copy of the intended stroke.
@@ -90,13 +91,13 @@ def test_figures_within_budget_and_recomputed_from_trace(drawn: tuple[str, Path,
     for j, name in enumerate(trace.joint_names):
         peak = np.abs(trace.dq[:, j]).max()
         assert report["joints"][name]["peak"] == pytest.approx(peak)
-        assert peak <= 1.02 * strokes.joints[name].velocity_limit
+        assert peak <= 1.02 * strokes.velocity_limits([name])[0]
 
 
 def test_every_stroke_inked_and_no_ink_elsewhere(drawn: tuple[str, Path, int]) -> None:
     _, out, _ = drawn
     trace = read_trace(out / "trace.csv")
-    strokes = read_strokes(out / "strokes.json")
+    strokes = Strokes.read(out / "strokes.json")
     canvas = strokes.canvas
     ink = np.abs(canvas.distance(trace.p)) <= INK
     ink_uv = canvas.to_plane(trace.p[ink])
@@ -114,7 +115,7 @@ def test_pen_lifted_between_strokes(drawn: tuple[str, Path, int]) -> None:
     draw, lower and raise."""
     _, out, _ = drawn
     trace = read_trace(out / "trace.csv")
-    canvas = read_strokes(out / "strokes.json").canvas
+    canvas = Strokes.read(out / "strokes.json").canvas
     away = ~np.isin(trace.state, ["DRAW", "PEN_DOWN", "PEN_UP"])
     assert away[0] and away[-1]
     height = canvas.distance(trace.p[away])
@@ -164,7 +165,7 @@ def test_stroke_passing_near_its_end_is_drawn_whole(tmp_path: Path) -> None:
     report = json.loads((out / "report.json").read_text())
     assert report["stroke_time_s"]["O:0"] > 1.0  # [s] the 126 mm loop at up to 0.1 m/s
     trace = read_trace(out / "trace.csv")
-    strokes = read_strokes(out / "strokes.json")
+    strokes = Strokes.read(out / "strokes.json")
     ink = strokes.canvas.to_plane(trace.p[np.abs(strokes.canvas.distance(trace.p)) <= INK])
     assert nearest(strokes.canvas.to_plane(strokes.strokes[0].points), ink).max() <= 5e-4
 

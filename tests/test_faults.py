@@ -9,12 +9,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fibo_qp.analysis.report import path_errors
-from fibo_qp.canvas import Canvas
+from fibo_qp.analysis.metrics import path_errors
 from fibo_qp.cli import main
 from fibo_qp.kinematics import ForwardKinematics
-from fibo_qp.record.files import read_trace
+from fibo_qp.record.trace import read_trace
 from fibo_qp.robot import Robot
+from fibo_qp.strokes import Strokes
 
 
 def draw(tmp_path: Path, name: str, faults: str, *argv: str, text: str = "I") -> tuple[int, dict, Path]:
@@ -64,17 +64,16 @@ def test_joint_noise_path_error_from_the_true_pen(tmp_path: Path, lab_arm: Robot
     _, report, out = draw(tmp_path, "noise", faults, "--ik", "analytic", text="FI")
     assert report["final_state"] == "DONE"
     tr = read_trace(out / "trace.csv")
-    doc = json.loads((out / "strokes.json").read_text())
-    canvas = Canvas.from_config(doc["canvas"], "strokes.json")
+    strokes = Strokes.read(out / "strokes.json")
     fk = ForwardKinematics(lab_arm)
     # The trace's q is what the noisy sensors said; its p is the true pen: they disagree by the noise.
     p_sensed = np.array([fk.position(q) for q in tr.q])
     gap = np.linalg.norm(p_sensed - tr.p, axis=1)
     assert 1e-5 < np.median(gap) < 1e-4  # [m]: about σ times the arm's lever (0.1–0.2 m)
     # The report's path error is the true pen's, not what the sensors would make of it (which is larger).
-    true_err = path_errors(tr, doc["strokes"], canvas)
+    true_err = path_errors(tr, strokes)
     sensed = dataclasses.replace(tr, p=p_sensed)
-    sensed_err = path_errors(sensed, doc["strokes"], canvas)
+    sensed_err = path_errors(sensed, strokes)
     assert report["max_path_error_mm"] == pytest.approx(true_err.max() * 1e3)
     assert sensed_err.max() > 1.5 * true_err.max()
 

@@ -16,7 +16,7 @@ from fibo_qp.canvas import Canvas
 from fibo_qp.errors import LetterError
 from fibo_qp.paths.segments import Arc, Line
 from fibo_qp.text.glyphs import LETTERS_DIR, Glyph, GlyphArc, load_glyph, load_glyphs
-from fibo_qp.text.layout import layout, stroke_points
+from fibo_qp.text.layout import layout
 
 LETTER_FILES = sorted(LETTERS_DIR.glob("*.yaml"))
 GLYPHS = load_glyphs([LETTERS_DIR])
@@ -67,7 +67,7 @@ def test_letter_file_loads_validates_and_lays_out(path: Path) -> None:
         strokes = layout(glyph.name, {glyph.name: glyph}, canvas)
         assert [ws.stroke for ws in strokes] == list(range(len(glyph.strokes)))
         for ws in strokes:
-            pts = stroke_points(ws)
+            pts = ws.sample()
             assert np.max(np.abs(canvas.distance(pts))) < 1e-12
             xy = canvas.to_canvas(pts)[:, :2] / canvas.letter_height  # back in glyph units
             # the ink stays in the glyph's box, x in [0, advance], y from just below the baseline to the cap
@@ -260,7 +260,7 @@ def test_every_point_lands_per_formula_and_on_the_plane(where: str) -> None:
             np.testing.assert_allclose(seg.start, a, atol=1e-15)
             np.testing.assert_allclose(seg.end, b, atol=1e-15)
         np.testing.assert_allclose(ws.end, ends[-1], atol=1e-15)
-        pts = stroke_points(ws)
+        pts = ws.sample()
         assert np.max(np.abs(canvas.distance(pts))) < 1e-12
         for seg in ws.segments:
             if isinstance(seg, Arc):
@@ -283,7 +283,7 @@ def test_an_arc_entry_is_the_arc_through_its_three_world_points(where: str) -> N
     np.testing.assert_allclose(arc.point(0.0), arc.start, atol=1e-12)
     np.testing.assert_allclose(arc.point(1.0), arc.end, atol=1e-12)
     # ... and via is on the drawn part: the sampled arc comes within 0.1 mm of it
-    assert np.min(np.linalg.norm(stroke_points(lower, 0.0001) - arc.via, axis=1)) < 1e-4
+    assert np.min(np.linalg.norm(lower.sample(0.0001) - arc.via, axis=1)) < 1e-4
     assert isinstance(upper.segments[-1], Arc)
 
 
@@ -302,14 +302,14 @@ def test_spacing_between_glyphs() -> None:
 def test_stroke_points_are_close_and_on_the_path() -> None:
     canvas = CANVASES["tilted30"]
     for ws in layout("BOS", GLYPHS, canvas):
-        pts = stroke_points(ws)
+        pts = ws.sample()
         steps = np.linalg.norm(np.diff(pts, axis=0), axis=1)
         assert steps.max() <= 0.001 + 1e-15 and steps.min() > 0.0
         np.testing.assert_allclose(pts[0], ws.start, atol=1e-15)
         np.testing.assert_allclose(pts[-1], ws.end, atol=1e-15)
         assert np.sum(steps) == pytest.approx(ws.length, rel=1e-3)  # chords of ≤ 1 mm on ≥ 5 mm radii
     with pytest.raises(ValueError):
-        stroke_points(ws, 0.0)
+        ws.sample(0.0)
 
 
 def test_text_errors() -> None:
@@ -369,7 +369,7 @@ def test_layout_on_random_canvases(
     strokes = layout(text, GLYPHS, canvas)
     offsets = np.concatenate([[0.0], np.cumsum([GLYPHS[c].advance + spacing for c in text])])
     for ws in strokes:
-        assert np.max(np.abs(canvas.distance(stroke_points(ws, 0.002)))) < 1e-12
+        assert np.max(np.abs(canvas.distance(ws.sample(0.002)))) < 1e-12
         ends = entry_points(GLYPHS[text[ws.position]])[ws.stroke]
         got = np.array([ws.start, *[seg.end for seg in ws.segments]])
         off = offsets[ws.position]

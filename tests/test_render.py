@@ -18,9 +18,11 @@ import numpy as np
 import pytest
 from matplotlib.image import imread
 
+from fibo_qp.analysis.ink import ink_mask
 from fibo_qp.kinematics.analytic import AnalyticKinematics
-from fibo_qp.record.files import TraceFormatError, ink_mask, read_strokes, read_trace
+from fibo_qp.record.trace import TraceFormatError, read_trace
 from fibo_qp.robot import Robot
+from fibo_qp.strokes import Strokes
 from fibo_qp.viz import gl, video
 from fibo_qp.viz.render import DPI, drawing_figure, path_errors, render_drawing, render_plots
 
@@ -136,7 +138,7 @@ def run(tmp_path_factory: pytest.TempPathFactory, lab_arm: Robot) -> tuple[Path,
 
 
 def test_read_trace_columns(run: tuple[Path, Path], lab_arm: Robot) -> None:
-    trace, strokes = read_trace(run[0]), read_strokes(run[1])
+    trace, strokes = read_trace(run[0]), Strokes.read(run[1])
     n, T = lab_arm.nq, len(trace.t)
     assert trace.joint_names == lab_arm.joint_names
     assert trace.q.shape == trace.dq_cmd.shape == trace.q_ref.shape == (T, n)
@@ -157,7 +159,7 @@ def test_read_trace_rejects_bad_header(tmp_path: Path) -> None:
 
 
 def test_path_errors_are_distances_in_the_plane(run: tuple[Path, Path]) -> None:
-    strokes = read_strokes(run[1])
+    strokes = Strokes.read(run[1])
     c = strokes.canvas
     start = np.asarray(strokes.strokes[0].points[0])  # bottom of the "I" stroke, which runs along v
     on_line = start + 0.02 * c.v
@@ -172,7 +174,7 @@ def _saturated(img: np.ndarray) -> np.ndarray:
 
 
 def test_drawing_shows_ink_where_the_strokes_are(run: tuple[Path, Path], tmp_path: Path) -> None:
-    trace, strokes = read_trace(run[0]), read_strokes(run[1])
+    trace, strokes = read_trace(run[0]), Strokes.read(run[1])
     out = render_drawing(trace, strokes, tmp_path / "drawing.png")
     img = imread(out)
     fig = drawing_figure(trace, strokes)
@@ -193,7 +195,7 @@ def test_drawing_shows_ink_where_the_strokes_are(run: tuple[Path, Path], tmp_pat
 
 
 def test_plots_are_not_blank(run: tuple[Path, Path], tmp_path: Path, lab_arm: Robot) -> None:
-    trace, strokes = read_trace(run[0]), read_strokes(run[1])
+    trace, strokes = read_trace(run[0]), Strokes.read(run[1])
     img = imread(render_plots(trace, strokes, tmp_path / "plots.png"))
     assert img.shape[1] >= 1000 and img.shape[0] >= 800
     assert 0.02 < _saturated(img).mean() < 0.6  # curves and the state band, on a white background
@@ -238,7 +240,7 @@ def test_choose_gl_backend_says_what_to_install(monkeypatch: pytest.MonkeyPatch)
 
 
 def test_ink_segments_follow_the_ink_within_tolerance(run: tuple[Path, Path]) -> None:
-    trace, strokes = read_trace(run[0]), read_strokes(run[1])
+    trace, strokes = read_trace(run[0]), Strokes.read(run[1])
     c = strokes.canvas
     ends, start, end = video.ink_segments(trace, strokes)
     ink = np.flatnonzero(ink_mask(trace, c))
@@ -255,7 +257,7 @@ def test_ink_segments_follow_the_ink_within_tolerance(run: tuple[Path, Path]) ->
 
 
 def test_video_has_the_expected_frame_count(run: tuple[Path, Path], lab_arm: Robot, tmp_path: Path) -> None:
-    trace, strokes = read_trace(run[0]), read_strokes(run[1])
+    trace, strokes = read_trace(run[0]), Strokes.read(run[1])
     fps, speed = 25, 4.0  # a ~3.5 s run in under a second of video
     out = video.render_video(
         lab_arm, trace, strokes, tmp_path / "video.mp4", fps=fps, speed=speed, width=160, height=120
@@ -276,7 +278,7 @@ def test_video_without_gl_fails_cleanly(
 ) -> None:
     monkeypatch.delenv("MUJOCO_GL", raising=False)
     monkeypatch.setattr(gl, "_probe", lambda b: "no GL here")
-    trace, strokes = read_trace(run[0]), read_strokes(run[1])
+    trace, strokes = read_trace(run[0]), Strokes.read(run[1])
     out = tmp_path / "video.mp4"
     with pytest.raises(video.RenderError, match="install the Debian packages"):
         video.render_video(lab_arm, trace, strokes, out, width=160, height=120)

@@ -23,7 +23,7 @@ from fibo_qp.paths.chain import PathChain, smooth_runs, tangent_angle
 from fibo_qp.paths.segments import Arc, Line
 from fibo_qp.planning import prepare as drawing
 from fibo_qp.planning.plan import build_plan
-from fibo_qp.record.files import read_trace
+from fibo_qp.record.trace import read_trace
 from fibo_qp.robot import Robot
 from fibo_qp.timing import path as path_timing
 from fibo_qp.timing.linear import TimingSettings, path_grid, time_linear, time_linear_uniform

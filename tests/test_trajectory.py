@@ -15,7 +15,6 @@ from fibo_qp.robot import Robot
 from fibo_qp.timing.linear import (
     TimingSettings,
     sample_joint_path,
-    time_joint,
     time_linear,
 )
 from fibo_qp.trajectory.moves import AlphaProfile, LinearMove, TrajectoryError
@@ -273,38 +272,12 @@ def test_path_through_the_singular_pose_is_an_error(
         time_linear(seg, kin.ipk, kin.jacobian, lab_arm, settings)
 
 
-# --- joint moves -----------------------------------------------------------------------------------------------
-
-
-def test_joint_move_is_a_straight_line_within_limits(lab_arm: Robot, settings: TimingSettings) -> None:
-    q_i = lab_arm.q_home
-    q_f = q_i + np.array([0.8, -0.3, 0.5])
-    move = time_joint(q_i, q_f, lab_arm, settings, requested_duration=0.1)
-    assert move.lengthened and move.duration > 0.8 / lab_arm.velocity_limit[0]
-    t = np.arange(0.0, move.duration + DT, DT)
-    pts = [move.reference(ti) for ti in t]
-    q = np.array([p.q for p in pts])
-    dq = np.array([p.dq for p in pts])
-    np.testing.assert_array_equal(q[0], q_i)
-    np.testing.assert_array_equal(q[-1], q_f)
-    frac = (q - q_i) / (q_f - q_i)  # every joint at the same fraction α of its way
-    np.testing.assert_allclose(frac - frac[:, :1], 0.0, atol=1e-12)
-    np.testing.assert_allclose(np.diff(q, axis=0) / DT, 0.5 * (dq[1:] + dq[:-1]), atol=1e-4)
-    margin = settings.joint_limit_margin
-    assert np.all(np.abs(dq).max(axis=0) <= margin * lab_arm.velocity_limit * (1 + 1e-9))
-    ddq = np.array([move.acceleration(ti) for ti in t])
-    assert np.all(np.abs(ddq).max(axis=0) <= margin * lab_arm.acceleration_limit * (1 + 1e-9))
-    assert move.limits is not None and "joint_1" in move.limits.velocity_bound
+# --- zero-length moves -----------------------------------------------------------------------------------------
 
 
 def test_zero_length_moves_are_short_and_still(
     lab_arm: Robot, kin: AnalyticKinematics, settings: TimingSettings
 ) -> None:
-    move = time_joint(lab_arm.q_home, lab_arm.q_home, lab_arm, settings)
-    assert move.duration < 0.05
-    ref = move.reference(move.duration / 2)
-    np.testing.assert_array_equal(ref.q, lab_arm.q_home)
-    assert not ref.dq.any()
     line = time_linear(Line(CANVAS, CANVAS.copy()), kin.ipk, kin.jacobian, lab_arm, settings)
     assert line.duration < 0.05
     np.testing.assert_array_equal(line.reference(line.duration / 2).p, CANVAS)

@@ -11,7 +11,7 @@ import yaml
 
 from fibo_qp.cli import main
 from fibo_qp.config import load_config
-from fibo_qp.record.files import read_trace
+from fibo_qp.record.trace import read_trace
 
 SQUARE = """\
 format: fibo_qp/via-points/1

@@ -1,177 +1,127 @@
-"""The limit report: figures computed from the trace, checked against the limits.
+"""The limit report of a run (``report.json``, docs/outputs.md), built once, in one place.
 
-Definitions (all from ``trace.csv`` and ``strokes.json``, so that anyone can recompute them):
-
-- **path error** [mm]: at each pen-down tick (state ``DRAW``), the in-plane distance from the measured pen tip to
-  the intended stroke (the polyline through its points, ≤ 1 mm apart) of that letter and stroke index;
-- **off-plane** [mm]: at each pen-down tick, |n·(p − origin)|, the distance of the pen tip from the plane;
-- **travel clearance** [mm]: the least height of the pen above the plane over the ticks that are neither drawing
-  nor lowering/raising (``TRAVEL``, ``HOME``, ``IDLE``, ``DONE``): the contract asks for at least ``lift``;
-- per joint: the peak measured |q̇| against the velocity limit, and the share of ticks at the limit (the command
-  within 0.1 % of it).
-
-A run is ``ok`` when it reached ``DONE``, no joint's peak |q̇| exceeds ``velocity_tolerance`` × its limit, no joint
-leaves its range, the travel clearance holds (within ``clearance_tolerance_mm``), and the path and off-plane
-errors are within their budgets.
+:func:`build_report` gathers every figure of a run: those computed from the trace against the intended strokes
+(:func:`fibo_qp.analysis.metrics.limit_figures`: path and off-plane errors, clearance, joint peaks, timing), the
+plan's lengthened moves, the QP's active bounds, the pen-axis error of an arm that holds its pen along the normal,
+and the faults injected. :class:`Report` holds them with every key of ``report.json`` as an attribute.
 """
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
-from typing import Any
+import copy
+from collections.abc import Iterator
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from fibo_qp.canvas import Canvas
-from fibo_qp.record.files import Trace
+from fibo_qp.analysis.metrics import ReportLimits, limit_figures
+from fibo_qp.control.faults import Faults, push_recovery
 
-TRAVEL_STATES = ("TRAVEL", "HOME", "IDLE", "DONE")
-AT_LIMIT = 1e-3
-"""A joint is at its velocity limit when its command is within this fraction of the limit (0.1 %)."""
+if TYPE_CHECKING:
+    from fibo_qp.planning.prepare import Job
+    from fibo_qp.sim.loop import SimResult
 
 
-@dataclass(frozen=True)
-class ReportLimits:
-    """Budgets a run is judged against (config section ``report``).
+class Report:
+    """``report.json`` as an object: ``report.max_path_error_mm``, ``report.joints["joint_1"]["peak"]``, ...
 
-    Attributes:
-        max_path_error_mm: Pen-down in-plane path error budget [mm].
-        max_off_plane_mm: Pen-down off-plane budget [mm].
-        velocity_tolerance: Allowed peak |q̇| as a multiple of the velocity limit.
-        clearance_tolerance_mm: How far below ``lift`` the pen may dip while travelling [mm].
-        max_pen_axis_error_deg: Pen-down budget of the angle between the pen axis and the normal [deg].
+    Args:
+        data: The report's mapping (JSON-compatible values).
     """
 
-    max_path_error_mm: float = 0.3
-    max_off_plane_mm: float = 0.2
-    velocity_tolerance: float = 1.02
-    clearance_tolerance_mm: float = 0.2
-    max_pen_axis_error_deg: float = 2.0
+    def __init__(self, data: dict[str, Any]):
+        object.__setattr__(self, "_data", data)
+
+    def __getattr__(self, name: str) -> Any:
+        try:
+            return self._data[name]
+        except KeyError:
+            raise AttributeError(f"report has no field {name!r}; fields: {', '.join(self._data)}") from None
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise AttributeError("a report is built once; read it, or copy it with to_dict()")
+
+    def __dir__(self) -> list[str]:
+        return [*self._data, "to_dict", "keys"]
+
+    def __contains__(self, key: object) -> bool:
+        return key in self._data
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._data)
+
+    def __getitem__(self, key: str) -> Any:
+        return self._data[key]
+
+    def keys(self) -> list[str]:
+        """The fields, in ``report.json``'s order."""
+        return list(self._data)
+
+    def to_dict(self) -> dict[str, Any]:
+        """A deep copy of the report's mapping, as ``report.json`` holds it."""
+        return copy.deepcopy(self._data)
+
+    def __repr__(self) -> str:
+        ok = "ok" if self._data.get("ok") else "NOT ok"
+        return f"Report({self._data.get('text')!r}, {ok}, path error {self._data.get('max_path_error_mm', 0):.3f} mm)"
 
 
-def point_to_polyline(points: np.ndarray, polyline: np.ndarray) -> np.ndarray:
-    """Distance [same unit] from each of ``points`` (k, d) to the polyline through ``polyline`` (m, d)."""
-    if len(polyline) == 1:
-        return np.linalg.norm(points - polyline[0], axis=1)
-    a, b = polyline[:-1], polyline[1:]  # (m-1, d)
-    ab = b - a
-    ab2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
-    best = np.full(len(points), np.inf)
-    for start in range(0, len(points), 512):  # chunks bound the (chunk, m-1, d) temporary
-        p = points[start : start + 512, None, :]
-        s = np.clip(np.einsum("kij,ij->ki", p - a, ab) / ab2, 0.0, 1.0)
-        d = np.linalg.norm(p - (a + s[..., None] * ab), axis=2)
-        best[start : start + 512] = d.min(axis=1)
-    return best
-
-
-def path_errors(trace: Trace, strokes: list[dict[str, Any]], canvas: Canvas) -> np.ndarray:
-    """In-plane path error [m] at every pen-down tick, in trace order (see the module docstring)."""
-    down = np.flatnonzero(trace.state == "DRAW")
-    err = np.full(len(down), np.inf)
-    if not len(down):
-        return err
-    plane = canvas.to_plane(trace.p[down])
-    for s in strokes:
-        sel = (trace.letter[down] == s["letter"]) & (trace.stroke[down] == s["stroke"])
-        if np.any(sel):
-            line = canvas.to_plane(np.asarray(s["points"], dtype=float))
-            err[sel] = np.minimum(err[sel], point_to_polyline(plane[sel], line))
-    return err
-
-
-def build_report(
-    *,
-    text: str,
-    ik: str,
-    trace: Trace,
-    strokes: list[dict[str, Any]],
-    canvas: Canvas,
-    velocity_limit: np.ndarray,
-    q_lower: np.ndarray,
-    q_upper: np.ndarray,
-    final_state: str,
-    fault_reason: str,
-    wall_time: float,
-    ik_step_s: np.ndarray,
-    clipped_ticks: np.ndarray,
-    move_times: list[tuple[int, str, str, int, float, float]],
-    lengthened: list[dict[str, Any]],
-    limits: ReportLimits,
-) -> dict[str, Any]:
-    """The ``report.json`` content (CONTRACT.md keys plus the timing breakdown and the violations found)."""
-    duration = float(trace.t[-1] - trace.t[0]) if len(trace.t) else 0.0
-    err = path_errors(trace, strokes, canvas)
-    down = trace.state == "DRAW"
-    height = np.asarray(canvas.distance(trace.p))  # (T,) [m]
-    off = np.abs(height[down])
-    travel = np.isin(trace.state, TRAVEL_STATES)
-    clearance = float(height[travel].min()) if np.any(travel) else float("inf")
-    at_limit = np.abs(trace.dq_cmd) >= velocity_limit * (1 - AT_LIMIT)
-    joints: dict[str, Any] = {}
-    violations: list[str] = []
-    for j, name in enumerate(trace.joint_names):
-        peak = float(np.abs(trace.dq[:, j]).max())
-        joints[name] = {
-            "limit": float(velocity_limit[j]),
-            "peak": peak,
-            "peak_ratio": peak / float(velocity_limit[j]),
-            "time_at_limit_pct": 100.0 * float(at_limit[:, j].mean()),
-            "clipped_ticks": int(clipped_ticks[j]),
-            "range": [float(q_lower[j]), float(q_upper[j])],
-            "q_min": float(trace.q[:, j].min()),
-            "q_max": float(trace.q[:, j].max()),
+def build_report(job: Job, result: SimResult) -> Report:
+    """The limit report of ``result``, a run of ``job``."""
+    cfg = job.config
+    robot = job.robot
+    strokes = job.drawing_strokes()
+    lengthened = [
+        {
+            "move": i,
+            "kind": m.kind,
+            "letter": m.letter,
+            "stroke": m.stroke,
+            "requested_s": m.requested_duration,
+            "duration_s": m.duration,
         }
-        if peak > limits.velocity_tolerance * velocity_limit[j]:
-            violations.append(
-                f"{name}: peak |dq| {peak:.3f} rad/s exceeds {limits.velocity_tolerance:g} x its limit "
-                f"{velocity_limit[j]:.3f} rad/s"
-            )
-        if trace.q[:, j].min() < q_lower[j] or trace.q[:, j].max() > q_upper[j]:
-            violations.append(f"{name}: left its range [{q_lower[j]:.3f}, {q_upper[j]:.3f}] rad")
-    max_err = float(err.max() * 1e3) if len(err) else 0.0
-    rms_err = float(np.sqrt(np.mean(err**2)) * 1e3) if len(err) else 0.0
-    max_off = float(off.max() * 1e3) if len(off) else 0.0
-    if max_err > limits.max_path_error_mm:
-        violations.append(f"path error {max_err:.3f} mm exceeds {limits.max_path_error_mm:g} mm")
-    if max_off > limits.max_off_plane_mm:
-        violations.append(f"off-plane distance {max_off:.3f} mm exceeds {limits.max_off_plane_mm:g} mm")
-    if clearance * 1e3 < canvas.lift * 1e3 - limits.clearance_tolerance_mm:
-        violations.append(
-            f"travel clearance {clearance * 1e3:.2f} mm is below lift {canvas.lift * 1e3:.2f} mm "
-            f"(tolerance {limits.clearance_tolerance_mm:g} mm)"
-        )
-    if final_state != "DONE":
-        violations.append(f"the drawing did not finish: {final_state}: {fault_reason}")
-    pen_down_s = sum(t1 - t0 for _, kind, *_rest, t0, t1 in move_times if kind == "draw")
-    strokes_time: dict[str, float] = {}
-    for _, kind, letter, stroke, t0, t1 in move_times:
-        if kind == "draw":
-            key = f"{letter}:{stroke}"
-            strokes_time[key] = strokes_time.get(key, 0.0) + (t1 - t0)
-    ik_us = np.asarray(ik_step_s) * 1e6
-    return {
-        "ok": not violations,
-        "violations": violations,
-        "text": text,
-        "ik": ik,
-        "final_state": final_state,
-        "fault_reason": fault_reason,
-        "duration_s": duration,
-        "pen_down_s": float(pen_down_s),
-        "travel_s": float(duration - pen_down_s),
-        "stroke_time_s": strokes_time,
-        "max_path_error_mm": max_err,
-        "rms_path_error_mm": rms_err,
-        "max_off_plane_mm": max_off,
-        "min_travel_clearance_mm": clearance * 1e3,
-        "real_time_factor": duration / wall_time if wall_time > 0 else float("inf"),
-        "wall_time_s": wall_time,
-        "ik_step_us": {
-            "median": float(np.median(ik_us)) if len(ik_us) else 0.0,
-            "p95": float(np.percentile(ik_us, 95)) if len(ik_us) else 0.0,
-        },
-        "lengthened_moves": lengthened,
-        "budgets": asdict(limits),
-        "joints": joints,
-    }
+        for i, m in enumerate(job.moves)
+        if m.lengthened
+    ]
+    limits = ReportLimits(**cfg["report"])
+    data = limit_figures(
+        text=job.text,
+        ik=job.ik_name,
+        trace=result.trace,
+        strokes=strokes,
+        velocity_limit=robot.velocity_limit,
+        q_lower=robot.q_lower,
+        q_upper=robot.q_upper,
+        final_state=result.final_state.name,
+        fault_reason=result.fault_reason,
+        wall_time=result.wall_time,
+        ik_step_s=result.ik_step_s,
+        clipped_ticks=result.clipped_ticks,
+        move_times=result.move_times,
+        lengthened=lengthened,
+        limits=limits,
+    )
+    data["ik_limited_steps"] = result.ik_limited_steps
+    data["max_pen_axis_error_deg"] = _pen_axis_error(job, result, limits, data["violations"])
+    faults = Faults.from_mapping(cfg["faults"])
+    data["faults"] = {k: v for k, v in cfg["faults"].items() if getattr(Faults(), k) != v}
+    if faults.push_active:
+        tr = result.trace
+        error = np.linalg.norm(tr.p - tr.p_ref, axis=1)
+        data["push"] = push_recovery(tr.t, error, faults, cfg["report"]["max_path_error_mm"] * 1e-3)
+    data["ok"] = not data["violations"]
+    return Report(data)
+
+
+def _pen_axis_error(job: Job, result: SimResult, limits: ReportLimits, violations: list[str]) -> float | None:
+    """The largest angle [deg] between the pen axis and the normal while drawing (None: the arm holds no axis)."""
+    if job.config["ik"]["axis_cost"] <= 0:
+        return None
+    from fibo_qp.kinematics.numeric import pen_axis_errors
+
+    down = result.trace.state == "DRAW"
+    axis = pen_axis_errors(job.robot, result.trace.q[down], job.canvas.normal)
+    worst = float(axis.max()) if len(axis) else 0.0
+    if worst > limits.max_pen_axis_error_deg:
+        violations.append(f"pen axis {worst:.2f} deg off the canvas normal, over {limits.max_pen_axis_error_deg:g} deg")
+    return worst

@@ -17,6 +17,7 @@ from typing import Protocol
 
 import numpy as np
 
+from fibo_qp.errors import ModelError
 from fibo_qp.kinematics.analytic import AnalyticKinematics
 from fibo_qp.kinematics.forward import ForwardKinematics
 from fibo_qp.messages import JointState, JointTrajectoryPoint, TaskState
@@ -33,6 +34,9 @@ class InverseBackend(Protocol):
 
     def step(self, ref: TaskState, ref_next: TaskState, dt: float) -> JointTrajectoryPoint:
         """Joint reference for the pen reference ``ref`` at t, given ``ref_next`` at t + dt [s]."""
+
+    def set_pen_axis(self, axis: np.ndarray) -> None:
+        """Hold the pen along ``axis`` (unit, world) from the next step on (a move with a pen-axis target)."""
 
 
 class AnalyticBackend:
@@ -54,6 +58,14 @@ class AnalyticBackend:
         ivk = self.kin.ivk(q_r, ref.dp)
         self.damped_steps += int(ivk.damped)
         return JointTrajectoryPoint(q=q_r, dq=ivk.dq)
+
+    def set_pen_axis(self, axis: np.ndarray) -> None:
+        """The 3-joint arm cannot orient its pen.
+
+        Raises:
+            ModelError: Always: a plan with a pen-axis target needs the ``qp`` backend.
+        """
+        raise ModelError("the analytic backend cannot hold a pen axis; use --ik qp")
 
 
 class KinematicsServer:

@@ -22,8 +22,9 @@ import numpy as np
 
 from fibo_qp.errors import FiboQPError, ReachabilityError
 from fibo_qp.kinematics.analytic import AnalyticKinematics
+from fibo_qp.messages import TaskState
 from fibo_qp.paths.chain import TANGENT_TOLERANCE, as_path, smooth_runs
-from fibo_qp.paths.segments import Arc, Line
+from fibo_qp.paths.segments import Line
 from fibo_qp.robot import Robot
 from fibo_qp.timing.linear import JointPathSamples, TimingSettings, path_grid, sample_joint_path, time_samples
 from fibo_qp.trajectory.moves import LinearMove, PathLike, TrajectoryError
@@ -34,8 +35,8 @@ KINDS = ("travel", "lower", "draw", "raise", "home")
 
 
 @dataclass
-class Move:
-    """One move between two via points, in linear mode.
+class MoveSpec:
+    """One move between two via points, in linear mode: its geometry, before it is timed (then a :class:`TimedMove`).
 
     Attributes:
         kind: ``"travel"``, ``"lower"``, ``"draw"``, ``"raise"`` or ``"home"``.
@@ -75,7 +76,7 @@ def build_plan(
     p_home: np.ndarray,
     *,
     tangent_tolerance: float = TANGENT_TOLERANCE,
-) -> list[Move]:
+) -> list[MoveSpec]:
     """The moves that draw ``strokes`` (laid out on the canvas, see :func:`fibo_qp.text.layout.layout`).
 
     Args:
@@ -86,33 +87,28 @@ def build_plan(
         tangent_tolerance: Largest tangent angle [rad] at a join drawn without a stop.
     """
     up = lift * np.asarray(normal, dtype=float)
-    moves: list[Move] = []
+    moves: list[MoveSpec] = []
     here = np.asarray(p_home, dtype=float)
     for ws in strokes:
         first = ws.segments[0].point(0.0)
         last = ws.segments[-1].point(1.0)
         above = first + up
         if np.linalg.norm(above - here) > 1e-9:
-            moves.append(Move("travel", Line(here, above), ws.letter, ws.stroke))
-        moves.append(Move("lower", Line(above, first), ws.letter, ws.stroke))
+            moves.append(MoveSpec("travel", Line(here, above), ws.letter, ws.stroke))
+        moves.append(MoveSpec("lower", Line(above, first), ws.letter, ws.stroke))
         moves.extend(
-            Move("draw", as_path(run), ws.letter, ws.stroke) for run in smooth_runs(ws.segments, tangent_tolerance)
+            MoveSpec("draw", as_path(run), ws.letter, ws.stroke) for run in smooth_runs(ws.segments, tangent_tolerance)
         )
         here = last + up
-        moves.append(Move("raise", Line(last, here), ws.letter, ws.stroke))
+        moves.append(MoveSpec("raise", Line(last, here), ws.letter, ws.stroke))
     if np.linalg.norm(here - p_home) > 1e-9:
-        moves.append(Move("home", Line(here, np.asarray(p_home, dtype=float))))
+        moves.append(MoveSpec("home", Line(here, np.asarray(p_home, dtype=float))))
     return moves
-
-
-def is_arc(move: Move) -> bool:
-    """Whether the move follows a circular arc."""
-    return isinstance(move.segment, Arc)
 
 
 @dataclass
 class TimedMove:
-    """A :class:`Move` with its motion profile and its joint configurations at both ends.
+    """A :class:`MoveSpec` with its motion profile and its joint configurations at both ends.
 
     Attributes:
         move: The geometric move.
@@ -121,7 +117,7 @@ class TimedMove:
         q_end: Joint configuration at the last via point [rad]; joint-space proximity compares against it.
     """
 
-    move: Move
+    move: MoveSpec
     motion: LinearMove
     q_start: np.ndarray
     q_end: np.ndarray
@@ -155,11 +151,29 @@ class TimedMove:
         """The move's duration T [s]."""
         return self.motion.duration
 
-    mode = "linear"
-    """The generator's mode: the pen moves in task space."""
+    @property
+    def requested_duration(self) -> float | None:
+        """The duration asked for [s] (None: as fast as the limits allow)."""
+        return self.motion.requested_duration
+
+    @property
+    def lengthened(self) -> bool:
+        """True when the limits needed longer than the requested duration."""
+        return self.motion.lengthened
+
+    reached_in_joint_space = False
+    """The pen moves: its end is judged in task space (or in joint space if the config asks)."""
+
+    def reference(self, tau: float) -> TaskState:
+        """The generator's pen reference at ``tau`` [s] since the move started."""
+        return self.motion.reference(tau)
+
+    def pen_axis(self, tau: float) -> np.ndarray | None:
+        """No axis target of its own: the IK keeps the one it holds (the canvas normal, if any)."""
+        return None
 
 
-def _describe(move: Move) -> str:
+def _describe(move: MoveSpec) -> str:
     if move.letter:
         return f"letter '{move.letter}' stroke {move.stroke} ({move.kind})"
     return f"the way {move.kind}"
@@ -179,7 +193,7 @@ def analytic_sampler(kin: AnalyticKinematics) -> Sampler:
 
 
 def time_plan(
-    moves: list[Move],
+    moves: list[MoveSpec],
     sampler: Sampler,
     robot: Robot,
     settings: TimingSettings,
@@ -232,7 +246,7 @@ def time_plan(
                 f"[{robot.q_lower[j]:.3f}, {robot.q_upper[j]:.3f}] rad by {worst[k, j]:.3f} rad"
             )
         try:
-            motion = time_samples(move.segment, samples, robot, move_settings, move.requested_duration)
+            motion = time_samples(move.segment, samples, robot.limits, move_settings, move.requested_duration)
         except FiboQPError as exc:
             raise ReachabilityError(f"{_describe(move)}: cannot be timed: {exc}") from None
         timed.append(TimedMove(move, motion, q[0], q[-1]))

@@ -81,7 +81,8 @@ class TimedTurn:
     letter: str = ""
     stroke: int = -1
     pen_down = False
-    mode = "turn"
+    reached_in_joint_space = True
+    """The pen stays put: the turn is over when the joints reach ``q_end``."""
 
     @property
     def start(self) -> np.ndarray:
@@ -94,6 +95,17 @@ class TimedTurn:
     @property
     def duration(self) -> float:
         return self.motion.duration
+
+    requested_duration = None
+    lengthened = False
+
+    def reference(self, tau: float) -> TaskState:
+        """The pen held at its point."""
+        return self.motion.reference(tau)
+
+    def pen_axis(self, tau: float) -> np.ndarray:
+        """The pen-axis target at ``tau`` [s] (unit, world)."""
+        return self.motion.axis(tau)
 
 
 def plan_turn(
@@ -127,5 +139,5 @@ def plan_turn(
     nik.ik.set_pen_axis(axis_to)
     zeros = np.zeros(len(s))
     samples = JointPathSamples(s, qs, dq, d2q, zeros, zeros)
-    profile, _ = time_path(samples, robot, settings)
+    profile, _ = time_path(samples, robot.limits, settings)
     return TimedTurn(kind, TurnMove(point, axis_from, axis_to, profile), qs[0], qs[-1])

@@ -39,8 +39,8 @@ import yaml
 from fibo_qp.errors import ConfigError
 from fibo_qp.paths.chain import PathChain
 from fibo_qp.paths.segments import Arc, Line, Segment
-from fibo_qp.planning.plan import KINDS, Move
-from fibo_qp.text.layout import WorldStroke
+from fibo_qp.planning.plan import KINDS, MoveSpec, TimedMove
+from fibo_qp.strokes import Stroke
 
 FORMAT = "fibo_qp/via-points/1"
 MOVE_KEYS = {"kind", "mode", "to", "pen_down", "duration", "letter", "stroke", "path"}
@@ -50,7 +50,7 @@ def _floats(x: np.ndarray) -> list[float]:
     return [float(round(v, 9)) for v in x]
 
 
-def segments_of(move: Move) -> list[Segment]:
+def segments_of(move: MoveSpec) -> list[Segment]:
     """The lines and arcs of a move's path."""
     seg = move.segment
     if isinstance(seg, PathChain):
@@ -67,7 +67,7 @@ def plan_document(moves: list[Any], text: str, robot: str, start: np.ndarray) ->
     """
     out = []
     for tm in moves:
-        if tm.mode != "linear":
+        if not isinstance(tm, TimedMove):  # a turn of the pen axis: run adds its own
             continue
         m = tm.move
         entry: dict[str, Any] = {"kind": m.kind, "mode": "linear"}
@@ -141,7 +141,7 @@ def _piece(entry: Any, here: np.ndarray, where: str) -> Segment:
     return Line(here, to)
 
 
-def read_plan(path: Path, start: np.ndarray) -> tuple[str, list[Move]]:
+def read_plan(path: Path, start: np.ndarray) -> tuple[str, list[MoveSpec]]:
     """Read a via-point file into moves that start at ``start`` (the robot's home pen position).
 
     Returns:
@@ -166,7 +166,7 @@ def read_plan(path: Path, start: np.ndarray) -> tuple[str, list[Move]]:
     if not isinstance(moves_in, list) or not moves_in:
         raise ConfigError(f"{src}: 'moves' must be a non-empty list of moves (see docs/via-points.md)")
     here = np.asarray(start, dtype=float)
-    moves: list[Move] = []
+    moves: list[MoveSpec] = []
     for i, entry in enumerate(moves_in):
         where = f"{src}: moves[{i}]"
         if not isinstance(entry, dict):
@@ -206,7 +206,7 @@ def read_plan(path: Path, start: np.ndarray) -> tuple[str, list[Move]]:
         if not isinstance(letter, str) or not isinstance(stroke, int) or isinstance(stroke, bool):
             raise ConfigError(f"{where}: letter must be a string and stroke a whole number")
         segment = segs[0] if len(segs) == 1 else PathChain(segs)
-        moves.append(Move(kind, segment, letter, stroke, None if duration is None else float(duration)))
+        moves.append(MoveSpec(kind, segment, letter, stroke, None if duration is None else float(duration)))
         here = p
     # Draw moves without a letter: consecutive ones are one stroke, numbered in order.
     group, prev_draw = -1, False
@@ -218,10 +218,10 @@ def read_plan(path: Path, start: np.ndarray) -> tuple[str, list[Move]]:
     return str(doc.get("text", Path(path).stem)), moves
 
 
-def strokes_of(moves: list[Move]) -> list[WorldStroke]:
+def strokes_of(moves: list[MoveSpec]) -> list[Stroke]:
     """The pen-down strokes of a plan: consecutive draw moves of one letter and stroke make one stroke."""
-    strokes: list[WorldStroke] = []
-    prev: Move | None = None
+    strokes: list[Stroke] = []
+    prev: MoveSpec | None = None
     for m in moves:
         if m.kind != "draw":
             prev = m
@@ -230,6 +230,6 @@ def strokes_of(moves: list[Move]) -> list[WorldStroke]:
         if same and strokes:
             strokes[-1].segments.extend(segments_of(m))
         else:
-            strokes.append(WorldStroke(m.letter, m.stroke, segments_of(m)))
+            strokes.append(Stroke(m.letter, m.stroke, segments_of(m)))
         prev = m
     return strokes

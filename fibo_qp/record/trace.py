@@ -1,108 +1,149 @@
-"""Recording the trace during a run, and writing it as ``trace.csv`` (columns in CONTRACT.md).
+"""A run's trace: one row per control tick, in memory (:class:`Trace`) and as ``trace.csv`` (docs/outputs.md).
 
-:class:`TraceRecorder` preallocates its arrays and fills one row per control tick; :meth:`TraceRecorder.finish`
-gives the :class:`~fibo_qp.record.files.Trace` that the report and the pictures read (the same object
-:func:`~fibo_qp.record.files.read_trace` returns from the file).
+The pictures and the video are built from the trace after the run, so nothing here imports MuJoCo::
+
+    trace = read_trace("out/trace.csv")
+    trace.q[:, 0]          # joint_1's measured position [rad] at every tick
 """
 
 from __future__ import annotations
 
 import csv
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from fibo_qp.record.files import Trace
+from fibo_qp.strokes import StrokesFormatError
+
+JOINT_GROUPS = ("q", "dq", "dq_cmd", "q_ref", "dq_ref")
+HEAD = ("t", "state", "letter", "stroke", "pen_down")
+TAIL = ("px", "py", "pz", "px_ref", "py_ref", "pz_ref")
+
+
+class TraceFormatError(StrokesFormatError):
+    """A ``trace.csv`` does not follow docs/outputs.md."""
 
 
 def trace_header(joint_names: list[str]) -> list[str]:
     """The ``trace.csv`` header for these joints."""
-    cols = ["t", "state", "letter", "stroke", "pen_down"]
-    for group in ("q", "dq", "dq_cmd", "q_ref", "dq_ref"):
+    cols = list(HEAD)
+    for group in JOINT_GROUPS:
         cols += [f"{group}_{j}" for j in joint_names]
-    return [*cols, "px", "py", "pz", "px_ref", "py_ref", "pz_ref"]
+    return [*cols, *TAIL]
 
 
-class TraceRecorder:
-    """Rows of the trace, appended tick by tick into preallocated arrays (grown by doubling when full).
+@dataclass
+class Trace:
+    """A run's trace, one entry per control tick (T ticks, n joints).
 
-    Args:
-        joint_names: The joints, in column order.
-        capacity: Rows to preallocate.
+    Attributes:
+        t: Time [s], shape (T,).
+        state: Scheduler state name, shape (T,), strings.
+        letter: Character being drawn or approached ("" when none), shape (T,), strings.
+        stroke: Stroke index within the letter (-1 when none), shape (T,), int.
+        pen_down: True while a stroke is being drawn, shape (T,), bool.
+        q: Measured joint positions [rad], shape (T, n).
+        dq: Measured joint velocities [rad/s], shape (T, n).
+        dq_cmd: Joint velocity command [rad/s], shape (T, n).
+        q_ref: Reference joint positions from the inverse kinematics [rad], shape (T, n).
+        dq_ref: Reference joint velocities [rad/s], shape (T, n).
+        p: Measured pen-tip position [m, world], shape (T, 3).
+        p_ref: The generator's pen reference [m, world], shape (T, 3).
+        joint_names: The n joint names, in column order.
     """
 
-    def __init__(self, joint_names: list[str], capacity: int = 4096):
-        self.joint_names = list(joint_names)
+    t: np.ndarray
+    state: np.ndarray
+    letter: np.ndarray
+    stroke: np.ndarray
+    pen_down: np.ndarray
+    q: np.ndarray
+    dq: np.ndarray
+    dq_cmd: np.ndarray
+    q_ref: np.ndarray
+    dq_ref: np.ndarray
+    p: np.ndarray
+    p_ref: np.ndarray
+    joint_names: list[str]
+
+    @classmethod
+    def from_columns(cls, num: np.ndarray, state: list[str], letter: list[str], joint_names: list[str]) -> Trace:
+        """A trace from its numeric columns (T, 9 + 5n) — t, stroke, pen_down, q, dq, dq_cmd, q_ref, dq_ref (n each),
+        p, p_ref (3 each) — and its state and letter strings."""
         n = len(joint_names)
-        cap = max(16, int(capacity))
-        self._num = np.zeros((cap, 1 + 2 + 5 * n + 6))  # t, stroke, pen_down, joint groups, p, p_ref
-        self._state: list[str] = []
-        self._letter: list[str] = []
-        self._n = n
-        self._rows = 0
+        block = num[:, 3 : 3 + 5 * n].reshape(-1, 5, n)
+        return cls(
+            t=num[:, 0].copy(),
+            state=np.array(state, dtype=str),
+            letter=np.array(letter, dtype=str),
+            stroke=num[:, 1].astype(int),
+            pen_down=num[:, 2] != 0,
+            q=block[:, 0].copy(),
+            dq=block[:, 1].copy(),
+            dq_cmd=block[:, 2].copy(),
+            q_ref=block[:, 3].copy(),
+            dq_ref=block[:, 4].copy(),
+            p=num[:, -6:-3].copy(),
+            p_ref=num[:, -3:].copy(),
+            joint_names=list(joint_names),
+        )
 
-    def __len__(self) -> int:
-        return self._rows
+    @property
+    def duration(self) -> float:
+        """Time from the first tick to the last [s]."""
+        return float(self.t[-1] - self.t[0])
 
-    def append(
-        self,
-        t: float,
-        state: str,
-        letter: str,
-        stroke: int,
-        pen_down: int,
-        q: np.ndarray,
-        dq: np.ndarray,
-        dq_cmd: np.ndarray,
-        q_ref: np.ndarray,
-        dq_ref: np.ndarray,
-        p: np.ndarray,
-        p_ref: np.ndarray,
-    ) -> None:
-        """Add one tick's row (arrays are copied)."""
-        if self._rows == len(self._num):
-            self._num = np.concatenate([self._num, np.zeros_like(self._num)])
-        n = self._n
-        row = self._num[self._rows]
-        row[0], row[1], row[2] = t, stroke, pen_down
-        row[3 : 3 + n] = q
-        row[3 + n : 3 + 2 * n] = dq
-        row[3 + 2 * n : 3 + 3 * n] = dq_cmd
-        row[3 + 3 * n : 3 + 4 * n] = q_ref
-        row[3 + 4 * n : 3 + 5 * n] = dq_ref
-        row[3 + 5 * n : 6 + 5 * n] = p
-        row[6 + 5 * n : 9 + 5 * n] = p_ref
-        self._state.append(state)
-        self._letter.append(letter)
-        self._rows += 1
-
-    def finish(self) -> Trace:
-        """The recorded rows as a :class:`~fibo_qp.record.files.Trace`."""
-        return Trace.from_columns(self._num[: self._rows], self._state, self._letter, self.joint_names)
+    def columns(self) -> dict[str, np.ndarray]:
+        """Every column of ``trace.csv`` by its name, as 1-D arrays (``q_<joint>``, ``px``, ...)."""
+        cols: dict[str, np.ndarray] = {
+            "t": self.t,
+            "state": self.state,
+            "letter": self.letter,
+            "stroke": self.stroke,
+            "pen_down": self.pen_down.astype(int),
+        }
+        for group in JOINT_GROUPS:
+            block = getattr(self, group)
+            for j, name in enumerate(self.joint_names):
+                cols[f"{group}_{name}"] = block[:, j]
+        for k, name in enumerate(TAIL):
+            cols[name] = (self.p if k < 3 else self.p_ref)[:, k % 3]
+        return cols
 
 
-def write_trace_csv(trace: Trace, path: Path) -> None:
-    """Write ``trace`` as CSV (quoted where a field needs it), header first; numbers as ``repr`` (exact round trip)."""
-    n = len(trace.joint_names)
-    with Path(path).open("w", newline="") as f:
-        writer = csv.writer(f, lineterminator="\n")
-        writer.writerow(trace_header(trace.joint_names))
-        for i in range(len(trace.t)):
-            nums = [
-                *trace.q[i],
-                *trace.dq[i],
-                *trace.dq_cmd[i],
-                *trace.q_ref[i],
-                *trace.dq_ref[i],
-                *trace.p[i],
-                *trace.p_ref[i],
-            ]
-            assert len(nums) == 5 * n + 6
-            head = [
-                repr(float(trace.t[i])),
-                trace.state[i],
-                trace.letter[i],
-                int(trace.stroke[i]),
-                int(trace.pen_down[i]),
-            ]
-            writer.writerow(head + [repr(float(x)) for x in nums])
+def read_trace(path: str | Path) -> Trace:
+    """Read a ``trace.csv``.
+
+    Raises:
+        TraceFormatError: The header does not have the contract's columns, or a value is not a number.
+    """
+    path = Path(path)
+    with path.open(newline="") as f:
+        rows = list(csv.reader(f))
+    if not rows:
+        raise TraceFormatError(f"{path}: empty file, expected a header row")
+    header, body = rows[0], rows[1:]
+    if len(header) < len(HEAD) + len(TAIL) or tuple(header[: len(HEAD)]) != HEAD:
+        raise TraceFormatError(f"{path}: header must start with {','.join(HEAD)}")
+    if tuple(header[-len(TAIL) :]) != TAIL:
+        raise TraceFormatError(f"{path}: header must end with {','.join(TAIL)}")
+    joint_cols = header[len(HEAD) : -len(TAIL)]
+    n, rem = divmod(len(joint_cols), len(JOINT_GROUPS))
+    names = [c[2:] for c in joint_cols[:n]]
+    expected = [f"{g}_{j}" for g in JOINT_GROUPS for j in names]
+    if rem or n == 0 or joint_cols != expected:
+        raise TraceFormatError(
+            f"{path}: joint columns must be q_<j>..., dq_<j>..., dq_cmd_<j>..., q_ref_<j>..., dq_ref_<j>..."
+        )
+    if not body:
+        raise TraceFormatError(f"{path}: no rows after the header")
+    bad = next((i for i, r in enumerate(body) if len(r) != len(header)), None)
+    if bad is not None:
+        raise TraceFormatError(f"{path}: row {bad + 2} has {len(body[bad])} values, the header {len(header)}")
+    cols = list(zip(*body, strict=True))
+    try:
+        num = np.array([cols[0], *cols[3:]], dtype=float).T  # t, stroke, pen_down, joints..., p, p_ref
+    except ValueError as exc:
+        raise TraceFormatError(f"{path}: {exc}") from None
+    return Trace.from_columns(num, list(cols[1]), list(cols[2]), names)

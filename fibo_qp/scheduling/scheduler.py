@@ -12,11 +12,13 @@ a fault → ``FAULT`` (tracker disabled, reason kept).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from enum import Enum
-from typing import Any
 
 import numpy as np
+
+from fibo_qp.trajectory.move import Move
 
 
 class State(Enum):
@@ -57,7 +59,7 @@ class ViaPoints:
     p_i: np.ndarray
     p_f: np.ndarray
     duration: float
-    move: Any
+    move: Move
 
 
 @dataclass
@@ -77,19 +79,19 @@ class Scheduler:
     """Walks a plan of timed moves, one via point at a time.
 
     Args:
-        moves: Timed moves, each with ``kind``, ``start``, ``end`` and ``duration``.
+        moves: Timed moves (:class:`~fibo_qp.trajectory.move.Move`).
     """
 
-    def __init__(self, moves: list[Any]):
+    def __init__(self, moves: Sequence[Move]):
         if not moves:
             raise ValueError("the plan has no moves")
-        self.moves = moves
+        self.moves = list(moves)
         self.state = State.IDLE
         self.index = -1
         self.fault_reason = ""
 
     @property
-    def current(self) -> Any | None:
+    def current(self) -> Move | None:
         """The move being executed (None before start and after the end)."""
         if self.state in (State.IDLE, State.DONE, State.FAULT):
             return None

@@ -8,14 +8,12 @@ glyph i's point (x, y) lands at ``origin + letter_height·((x + offset_i)·u + y
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
-
 import numpy as np
 
 from fibo_qp.canvas import Canvas
 from fibo_qp.errors import LetterError
-from fibo_qp.paths.segments import Arc, Line, Segment, sample
+from fibo_qp.paths.segments import Arc, Line, Segment
+from fibo_qp.strokes import Stroke
 from fibo_qp.text.glyphs import (
     LETTERS_DIR,
     POINT_TOLERANCE,
@@ -35,53 +33,18 @@ __all__ = [
     "Glyph",
     "GlyphArc",
     "Point",
-    "WorldStroke",
     "glyph_for",
     "layout",
     "load_glyph",
     "load_glyphs",
-    "stroke_points",
 ]
-
-
-@dataclass(frozen=True)
-class WorldStroke:
-    """One stroke laid out on the canvas: drawn pen-down from :attr:`start` to :attr:`end`.
-
-    Attributes:
-        letter: The glyph's name: the character drawn (upper case for a lower-case letter drawn by its capital).
-        stroke: The stroke's index within the glyph (from 0).
-        segments: Its path in world coordinates [m], on the plane: :class:`~fibo_qp.paths.segments.Line` and
-            :class:`~fibo_qp.paths.segments.Arc`, each starting where the previous one ends.
-        position: Index of the character in the text (from 0).
-    """
-
-    letter: str
-    stroke: int
-    segments: list[Segment]
-    position: int = 0
-
-    @property
-    def start(self) -> np.ndarray:
-        """First point [m, world], shape (3,)."""
-        return self.segments[0].start
-
-    @property
-    def end(self) -> np.ndarray:
-        """Last point [m, world], shape (3,)."""
-        return self.segments[-1].end
-
-    @property
-    def length(self) -> float:
-        """Length along the stroke [m]."""
-        return sum(seg.length for seg in self.segments)
 
 
 def _names(glyphs: dict[str, Glyph]) -> str:
     return ", ".join(repr(n) for n in sorted(glyphs))
 
 
-def layout(text: str, glyphs: dict[str, Glyph], canvas: Canvas) -> list[WorldStroke]:
+def layout(text: str, glyphs: dict[str, Glyph], canvas: Canvas) -> list[Stroke]:
     """Place ``text`` on the canvas: the world strokes that draw it, in drawing order.
 
     Glyph i's point (x, y) lands at ``origin + letter_height·((x + offset_i)·u + y·v)`` with v = normal × u and
@@ -115,12 +78,12 @@ def layout(text: str, glyphs: dict[str, Glyph], canvas: Canvas) -> list[WorldStr
             )
         chosen.append(glyph)
 
-    strokes: list[WorldStroke] = []
+    strokes: list[Stroke] = []
     offset = 0.0  # offset_i [cap heights]
     for k, glyph in enumerate(chosen):
         for s, entries in enumerate(glyph.strokes):
             segments = _place_stroke(glyph, s, entries, offset, canvas)
-            strokes.append(WorldStroke(letter=glyph.name, stroke=s, segments=segments, position=k))
+            strokes.append(Stroke(letter=glyph.name, stroke=s, segments=segments, position=k))
         offset += glyph.advance + canvas.letter_spacing
     if not strokes:
         raise LetterError(f"the text {text!r} draws nothing (no glyph in it has strokes): give a letter to draw")
@@ -156,20 +119,3 @@ def _place_stroke(glyph: Glyph, s: int, entries: list[Entry], offset: float, can
     if not segments:
         raise LetterError(f"glyph {glyph.name!r}: stroke {s}: the stroke has one point: give it at least two")
     return segments
-
-
-def stroke_points(world_stroke: WorldStroke, spacing: float = 0.001) -> np.ndarray:
-    """Points along a stroke, both ends included, no more than ``spacing`` apart (for ``strokes.json``).
-
-    Args:
-        world_stroke: A laid-out stroke.
-        spacing: The largest distance between neighbouring points [m], > 0.
-
-    Returns:
-        World points [m], shape (k, 3), in drawing order; a corner between segments appears once.
-    """
-    if not (math.isfinite(spacing) and spacing > 0.0):
-        raise ValueError(f"spacing must be a finite number > 0 [m], got {spacing}")
-    parts = [sample(world_stroke.segments[0], spacing)]
-    parts += [sample(seg, spacing)[1:] for seg in world_stroke.segments[1:]]
-    return np.concatenate(parts)

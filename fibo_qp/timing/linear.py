@@ -15,8 +15,7 @@ The earlier rule, one pair of α limits (V, A) for a whole move from sufficient 
     |q′_j|·V ≤ v_j,      |q′_j|·A + |q″_j|·V² ≤ a_j,
 
 (and likewise for the pen), with V chosen to minimise the Ruckig duration, stays available as :func:`alpha_limits`
-and :func:`time_linear_uniform`, for comparison. Joint moves (:func:`time_joint`) use it with q′ = q_f − q_i and
-q″ = 0, where it is exact, and a jerk limit that ramps the acceleration in pen_acceleration / pen_jerk seconds.
+and :func:`time_linear_uniform`, for comparison.
 """
 
 from __future__ import annotations
@@ -29,7 +28,7 @@ import numpy as np
 from fibo_qp.timing.path import time_path
 from fibo_qp.timing.samples import JointPathSamples, path_grid, sample_joint_path
 from fibo_qp.timing.settings import JointLimits, TimingSettings
-from fibo_qp.trajectory.moves import AlphaLimits, AlphaProfile, JointMove, LinearMove, PathLike
+from fibo_qp.trajectory.moves import AlphaLimits, AlphaProfile, LinearMove, PathLike
 
 # α limits when nothing limits them (a move that does not move): velocity [1/s], acceleration [1/s²], jerk [1/s³].
 _CAP_V, _CAP_A, _CAP_J = 1e3, 1e6, 1e9
@@ -111,25 +110,6 @@ def time_linear_uniform(
     lim = alpha_limits(sample_joint_path(path, ipk, jacobian, settings.samples_per_segment), limits, settings)
     profile = AlphaProfile(lim.velocity, lim.acceleration, lim.jerk, requested_duration)
     return LinearMove(path, profile, lim)
-
-
-def time_joint(
-    q_start: np.ndarray,
-    q_end: np.ndarray,
-    limits: JointLimits,
-    settings: TimingSettings,
-    requested_duration: float | None = None,
-) -> JointMove:
-    """Time a joint-space move q_start → q_end [rad] from the joint limits (see :func:`time_linear`)."""
-    delta = np.abs(np.asarray(q_end, dtype=float) - np.asarray(q_start, dtype=float))[None, :]  # (1, n)
-    m = settings.joint_limit_margin
-    vlim = m * np.asarray(limits.velocity_limit, dtype=float)
-    alim = m * np.asarray(limits.acceleration_limit, dtype=float)
-    ramp = settings.pen_acceleration / settings.pen_jerk  # [s]
-    names = _joint_names(limits, delta.shape[1])
-    lim = _choose(delta, np.zeros_like(delta), vlim, alim, names, np.zeros(1), lambda a: a / ramp)
-    profile = AlphaProfile(lim.velocity, lim.acceleration, lim.jerk, requested_duration)
-    return JointMove(q_start, q_end, profile, lim)
 
 
 def _joint_names(limits: JointLimits, n: int) -> list[str]:

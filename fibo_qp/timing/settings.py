@@ -1,4 +1,4 @@
-"""Limits that timing respects: the joints' (:class:`JointLimits`) and the ``trajectory:`` settings."""
+"""Limits that timing respects: the joints' (:class:`~fibo_qp.limits.JointLimits`) and the ``trajectory:`` settings."""
 
 from __future__ import annotations
 
@@ -6,18 +6,12 @@ import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Protocol
-
-import numpy as np
+from typing import Any
 
 from fibo_qp.errors import ConfigError
+from fibo_qp.limits import JointLimits
 
-
-class JointLimits(Protocol):
-    """Per-joint limits (a :class:`fibo_qp.robot.Robot` is one)."""
-
-    velocity_limit: np.ndarray  # (n,) [rad/s]
-    acceleration_limit: np.ndarray  # (n,) [rad/s²]
+__all__ = ["JointLimits", "TimingSettings"]
 
 
 @dataclass(frozen=True)

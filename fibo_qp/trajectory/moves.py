@@ -31,7 +31,7 @@ import numpy as np
 from ruckig import InputParameter, Result, Ruckig, RuckigError, Trajectory
 
 from fibo_qp.errors import ConfigError, FiboQPError
-from fibo_qp.messages import JointTrajectoryPoint, TaskState
+from fibo_qp.messages import TaskState
 
 _DURATION_TOL = 1e-6  # a profile longer than requested by more than this fraction (or 1 ns) was lengthened
 
@@ -239,42 +239,3 @@ class LinearMove(_TimedMove):
         """p̈_r = p″(α)·α̇² + p′(α)·α̈ [m/s²], shape (3,), at ``t`` [s]."""
         a, da, dda = self.profile.at(t)
         return self.path.d2(a) * (da * da) + self.path.d1(a) * dda
-
-
-class JointMove(_TimedMove):
-    """Joint mode: q_r = (1 − α)·q_i + α·q_f, a straight line in joint space.
-
-    Args:
-        q_start: q_i [rad], shape (n,).
-        q_end: q_f [rad], shape (n,).
-        profile: Its timing α(t).
-
-    Attributes:
-        start: q_i [rad], shape (n,).
-        end: q_f [rad], shape (n,).
-        delta: q_f − q_i [rad], shape (n,).
-        profile: The α profile.
-        limits: The α limits chosen by :mod:`fibo_qp.timing.linear` and what set them, or ``None``.
-    """
-
-    def __init__(
-        self, q_start: np.ndarray, q_end: np.ndarray, profile: AlphaProfile, limits: AlphaLimits | None = None
-    ):
-        self.start = np.array(q_start, dtype=float)
-        self.end = np.array(q_end, dtype=float)
-        if self.start.shape != self.end.shape or self.start.ndim != 1:
-            raise ValueError(f"q_start {self.start.shape} and q_end {self.end.shape} must be vectors of one size")
-        self.delta = self.end - self.start
-        self.profile = profile
-        self.limits = limits
-
-    def reference(self, t: float) -> JointTrajectoryPoint:
-        """The joint reference at ``t`` [s]: q_r [rad] and q̇_r = α̇·(q_f − q_i) [rad/s]."""
-        a, da, _ = self.profile.at(t)
-        if da == 0.0 and a == 1.0:  # at rest at the end: q_f itself
-            return JointTrajectoryPoint(q=self.end.copy(), dq=np.zeros_like(self.end))
-        return JointTrajectoryPoint(q=self.start + a * self.delta, dq=da * self.delta)
-
-    def acceleration(self, t: float) -> np.ndarray:
-        """q̈_r = α̈·(q_f − q_i) [rad/s²], shape (n,), at ``t`` [s]."""
-        return self.profile.at(t)[2] * self.delta

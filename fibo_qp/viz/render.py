@@ -20,8 +20,10 @@ from matplotlib.colors import LinearSegmentedColormap, Normalize
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
-from fibo_qp.analysis.report import AT_LIMIT, point_to_polyline
-from fibo_qp.record.files import Strokes, Trace, ink_mask, runs
+from fibo_qp.analysis.ink import ink_mask, runs
+from fibo_qp.analysis.metrics import AT_LIMIT, point_to_polyline
+from fibo_qp.record.trace import Trace
+from fibo_qp.strokes import Strokes
 
 DPI = 120  # pixels per inch of the saved pictures
 _RED = "#d2261e"

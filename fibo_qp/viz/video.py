@@ -23,7 +23,9 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from fibo_qp.record.files import Strokes, Trace, ink_mask, runs
+from fibo_qp.analysis.ink import ink_mask, runs
+from fibo_qp.record.trace import Trace
+from fibo_qp.strokes import Strokes
 from fibo_qp.viz.gl import RenderError, choose_gl_backend, offscreen
 
 if TYPE_CHECKING:

@@ -8,7 +8,7 @@ import time
 import numpy as np
 
 from fibo_qp.errors import FiboQPError
-from fibo_qp.record.files import Trace
+from fibo_qp.record.trace import Trace
 from fibo_qp.robot import Robot
 
 

@@ -1,0 +1,178 @@
+"""The limit report's figures, computed from the trace and the intended strokes, checked against the budgets.
+
+Definitions (all from ``trace.csv`` and ``strokes.json``, so that anyone can recompute them):
+
+- **path error** [mm]: at each pen-down tick (state ``DRAW``), the in-plane distance from the measured pen tip to
+  the intended stroke (the polyline through its points, ≤ 1 mm apart) of that letter and stroke index;
+- **off-plane** [mm]: at each pen-down tick, |n·(p − origin)|, the distance of the pen tip from the plane;
+- **travel clearance** [mm]: the least height of the pen above the plane over the ticks that are neither drawing
+  nor lowering/raising (``TRAVEL``, ``HOME``, ``IDLE``, ``DONE``): the contract asks for at least ``lift``;
+- per joint: the peak measured |q̇| against the velocity limit, and the share of ticks at the limit (the command
+  within 0.1 % of it).
+
+A run is ``ok`` when it reached ``DONE``, no joint's peak |q̇| exceeds ``velocity_tolerance`` × its limit, no joint
+leaves its range, the travel clearance holds (within ``clearance_tolerance_mm``), and the path and off-plane
+errors are within their budgets.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+from fibo_qp.record.trace import Trace
+from fibo_qp.strokes import Strokes
+
+TRAVEL_STATES = ("TRAVEL", "HOME", "IDLE", "DONE")
+AT_LIMIT = 1e-3
+"""A joint is at its velocity limit when its command is within this fraction of the limit (0.1 %)."""
+
+
+@dataclass(frozen=True)
+class ReportLimits:
+    """Budgets a run is judged against (config section ``report``).
+
+    Attributes:
+        max_path_error_mm: Pen-down in-plane path error budget [mm].
+        max_off_plane_mm: Pen-down off-plane budget [mm].
+        velocity_tolerance: Allowed peak |q̇| as a multiple of the velocity limit.
+        clearance_tolerance_mm: How far below ``lift`` the pen may dip while travelling [mm].
+        max_pen_axis_error_deg: Pen-down budget of the angle between the pen axis and the normal [deg].
+    """
+
+    max_path_error_mm: float = 0.3
+    max_off_plane_mm: float = 0.2
+    velocity_tolerance: float = 1.02
+    clearance_tolerance_mm: float = 0.2
+    max_pen_axis_error_deg: float = 2.0
+
+
+def point_to_polyline(points: np.ndarray, polyline: np.ndarray) -> np.ndarray:
+    """Distance [same unit] from each of ``points`` (k, d) to the polyline through ``polyline`` (m, d)."""
+    if len(polyline) == 1:
+        return np.linalg.norm(points - polyline[0], axis=1)
+    a, b = polyline[:-1], polyline[1:]  # (m-1, d)
+    ab = b - a
+    ab2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
+    best = np.full(len(points), np.inf)
+    for start in range(0, len(points), 512):  # chunks bound the (chunk, m-1, d) temporary
+        p = points[start : start + 512, None, :]
+        s = np.clip(np.einsum("kij,ij->ki", p - a, ab) / ab2, 0.0, 1.0)
+        d = np.linalg.norm(p - (a + s[..., None] * ab), axis=2)
+        best[start : start + 512] = d.min(axis=1)
+    return best
+
+
+def path_errors(trace: Trace, strokes: Strokes) -> np.ndarray:
+    """In-plane path error [m] at every pen-down tick, in trace order (see the module docstring)."""
+    down = np.flatnonzero(trace.state == "DRAW")
+    err = np.full(len(down), np.inf)
+    if not len(down):
+        return err
+    canvas = strokes.canvas
+    plane = canvas.to_plane(trace.p[down])
+    for s in strokes.strokes:
+        sel = (trace.letter[down] == s.letter) & (trace.stroke[down] == s.stroke)
+        if np.any(sel):
+            line = canvas.to_plane(s.points)
+            err[sel] = np.minimum(err[sel], point_to_polyline(plane[sel], line))
+    return err
+
+
+def limit_figures(
+    *,
+    text: str,
+    ik: str,
+    trace: Trace,
+    strokes: Strokes,
+    velocity_limit: np.ndarray,
+    q_lower: np.ndarray,
+    q_upper: np.ndarray,
+    final_state: str,
+    fault_reason: str,
+    wall_time: float,
+    ik_step_s: np.ndarray,
+    clipped_ticks: np.ndarray,
+    move_times: list[tuple[int, str, str, int, float, float]],
+    lengthened: list[dict[str, Any]],
+    limits: ReportLimits,
+) -> dict[str, Any]:
+    """The figures of ``report.json`` that come from the trace (docs/outputs.md), and the violations found."""
+    canvas = strokes.canvas
+    duration = float(trace.t[-1] - trace.t[0]) if len(trace.t) else 0.0
+    err = path_errors(trace, strokes)
+    down = trace.state == "DRAW"
+    height = np.asarray(canvas.distance(trace.p))  # (T,) [m]
+    off = np.abs(height[down])
+    travel = np.isin(trace.state, TRAVEL_STATES)
+    clearance = float(height[travel].min()) if np.any(travel) else float("inf")
+    at_limit = np.abs(trace.dq_cmd) >= velocity_limit * (1 - AT_LIMIT)
+    joints: dict[str, Any] = {}
+    violations: list[str] = []
+    for j, name in enumerate(trace.joint_names):
+        peak = float(np.abs(trace.dq[:, j]).max())
+        joints[name] = {
+            "limit": float(velocity_limit[j]),
+            "peak": peak,
+            "peak_ratio": peak / float(velocity_limit[j]),
+            "time_at_limit_pct": 100.0 * float(at_limit[:, j].mean()),
+            "clipped_ticks": int(clipped_ticks[j]),
+            "range": [float(q_lower[j]), float(q_upper[j])],
+            "q_min": float(trace.q[:, j].min()),
+            "q_max": float(trace.q[:, j].max()),
+        }
+        if peak > limits.velocity_tolerance * velocity_limit[j]:
+            violations.append(
+                f"{name}: peak |dq| {peak:.3f} rad/s exceeds {limits.velocity_tolerance:g} x its limit "
+                f"{velocity_limit[j]:.3f} rad/s"
+            )
+        if trace.q[:, j].min() < q_lower[j] or trace.q[:, j].max() > q_upper[j]:
+            violations.append(f"{name}: left its range [{q_lower[j]:.3f}, {q_upper[j]:.3f}] rad")
+    max_err = float(err.max() * 1e3) if len(err) else 0.0
+    rms_err = float(np.sqrt(np.mean(err**2)) * 1e3) if len(err) else 0.0
+    max_off = float(off.max() * 1e3) if len(off) else 0.0
+    if max_err > limits.max_path_error_mm:
+        violations.append(f"path error {max_err:.3f} mm exceeds {limits.max_path_error_mm:g} mm")
+    if max_off > limits.max_off_plane_mm:
+        violations.append(f"off-plane distance {max_off:.3f} mm exceeds {limits.max_off_plane_mm:g} mm")
+    if clearance * 1e3 < canvas.lift * 1e3 - limits.clearance_tolerance_mm:
+        violations.append(
+            f"travel clearance {clearance * 1e3:.2f} mm is below lift {canvas.lift * 1e3:.2f} mm "
+            f"(tolerance {limits.clearance_tolerance_mm:g} mm)"
+        )
+    if final_state != "DONE":
+        violations.append(f"the drawing did not finish: {final_state}: {fault_reason}")
+    pen_down_s = sum(t1 - t0 for _, kind, *_rest, t0, t1 in move_times if kind == "draw")
+    strokes_time: dict[str, float] = {}
+    for _, kind, letter, stroke, t0, t1 in move_times:
+        if kind == "draw":
+            key = f"{letter}:{stroke}"
+            strokes_time[key] = strokes_time.get(key, 0.0) + (t1 - t0)
+    ik_us = np.asarray(ik_step_s) * 1e6
+    return {
+        "ok": not violations,
+        "violations": violations,
+        "text": text,
+        "ik": ik,
+        "final_state": final_state,
+        "fault_reason": fault_reason,
+        "duration_s": duration,
+        "pen_down_s": float(pen_down_s),
+        "travel_s": float(duration - pen_down_s),
+        "stroke_time_s": strokes_time,
+        "max_path_error_mm": max_err,
+        "rms_path_error_mm": rms_err,
+        "max_off_plane_mm": max_off,
+        "min_travel_clearance_mm": clearance * 1e3,
+        "real_time_factor": duration / wall_time if wall_time > 0 else float("inf"),
+        "wall_time_s": wall_time,
+        "ik_step_us": {
+            "median": float(np.median(ik_us)) if len(ik_us) else 0.0,
+            "p95": float(np.percentile(ik_us, 95)) if len(ik_us) else 0.0,
+        },
+        "lengthened_moves": lengthened,
+        "budgets": asdict(limits),
+        "joints": joints,
+    }
