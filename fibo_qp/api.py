@@ -42,6 +42,8 @@ class Drawing:
         result: The simulation's result (the trace as a :class:`~fibo_qp.record.trace.Trace`, timings, state).
         report: The limit report (``report.json``'s keys as attributes; ``to_dict()``).
         strokes: What was meant to be drawn (``strokes.json``).
+        video_error: Why the last :meth:`save` asked for a video and wrote none (None: it wrote one, or none was
+            asked for).
     """
 
     def __init__(self, job: Job, result: SimResult):
@@ -50,6 +52,7 @@ class Drawing:
         self.strokes: Strokes = job.drawing_strokes()
         self.report: Report = build_report(job, result)
         self._columns: dict[str, np.ndarray] | None = None
+        self.video_error: str | None = None
 
     @property
     def trace(self) -> dict[str, np.ndarray]:
@@ -77,15 +80,17 @@ class Drawing:
         Args:
             out_dir: The folder (created if needed; the files of an earlier run there are replaced).
             pictures: Also write ``drawing.png`` and ``plots.png``.
-            video: Also write ``video.mp4`` (needs offscreen OpenGL: EGL or OSMesa).
+            video: Also write ``video.mp4`` (needs offscreen OpenGL: EGL or OSMesa). When it cannot be rendered,
+                the other outputs are written all the same and :attr:`video_error` says why.
             video_speed: The video plays this many times faster than real time.
             progress: Called with the name of each file as it is written.
 
         Raises:
-            FiboQPError: The folder cannot be written, or the video cannot be rendered.
+            FiboQPError: The folder cannot be written.
         """
         out = Path(out_dir)
         check_writable(out)
+        self.video_error = None
         trace, strokes = self.result.trace, self.strokes
 
         def write(folder: Path) -> None:
@@ -98,9 +103,12 @@ class Drawing:
                 render_drawing(trace, strokes, folder / "drawing.png")
                 render_plots(trace, strokes, folder / "plots.png")
             if video:
-                from fibo_qp.viz.video import render_video
+                from fibo_qp.viz.video import RenderError, render_video
 
-                render_video(self.job.robot, trace, strokes, folder / "video.mp4", speed=video_speed)
+                try:
+                    render_video(self.job.robot, trace, strokes, folder / "video.mp4", speed=video_speed)
+                except RenderError as exc:  # the run is kept: every other output is written, the reason told
+                    self.video_error = str(exc)
 
         write_outputs(out, write)
         return out

@@ -152,10 +152,11 @@ def cmd_draw(args: argparse.Namespace) -> int:
         from fibo_qp.viz.viewer import check_display
 
         check_display()
+    no_video = None  # why there will be no video.mp4; the run goes on without it
     if args.video:
-        from fibo_qp.viz.gl import choose_gl_backend
+        from fibo_qp.viz.gl import video_unavailable
 
-        choose_gl_backend()
+        no_video = video_unavailable()
     if args.command == "run":
         if not args.plan.is_file():
             return _fail(f"{args.plan}: no such via-point file")
@@ -164,8 +165,11 @@ def cmd_draw(args: argparse.Namespace) -> int:
         job = prepare(args.text, args.config, args.letters, overrides)
     with Progress(total=sum(m.duration for m in job.moves), label=f"drawing {job.text!r}") as bar:
         drawing = run_job(job, progress=bar.update)
-    drawing.save(args.out, video=args.video, video_speed=args.video_speed)
+    drawing.save(args.out, video=args.video and no_video is None, video_speed=args.video_speed)
     print_report(drawing.report.to_dict(), args.out)
+    no_video = no_video or drawing.video_error
+    if no_video:
+        print(f"fibo-qp: no video.mp4: {no_video}".replace("\n", " "), file=sys.stderr)
     if args.viewer:
         from fibo_qp.viz.viewer import replay
 

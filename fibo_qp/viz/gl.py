@@ -19,6 +19,10 @@ from fibo_qp.errors import FiboQPError
 
 BACKENDS = ("egl", "osmesa")  # tried in this order
 GL_PACKAGES = {"egl": "libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1", "osmesa": "libosmesa6"}  # Debian
+_NO_DISPLAY = (
+    "MUJOCO_GL=glfw needs a display and there is none; for offscreen rendering set MUJOCO_GL=egl (Debian packages "
+    f"{GL_PACKAGES['egl']}) or MUJOCO_GL=osmesa ({GL_PACKAGES['osmesa']})"
+)
 _PROBE = """
 import mujoco
 m = mujoco.MjModel.from_xml_string("<mujoco><worldbody><geom size='0.1'/></worldbody></mujoco>")
@@ -87,12 +91,27 @@ def choose_gl_backend() -> str:
     )
 
 
+def video_unavailable() -> str | None:
+    """Why no video can be rendered here (one line, with what to install or set), or None when one can.
+
+    Cheap and certain failures only: no backend works, or ``MUJOCO_GL=glfw`` without a display. A backend that
+    passes may still fail when rendering (:class:`RenderError`).
+    """
+    try:
+        backend = choose_gl_backend()
+    except RenderError as exc:
+        return str(exc)
+    if backend == "glfw" and not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
+        return _NO_DISPLAY
+    return None
+
+
 @contextmanager
 def offscreen(model: Any, width: int, height: int, max_geom: int) -> Iterator[tuple[Any, Any]]:
     """A GL context of the chosen backend, an ``MjvScene`` and an ``MjrContext`` on its offscreen buffer."""
     backend = choose_gl_backend()
     if backend == "glfw" and not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
-        raise RenderError("MUJOCO_GL=glfw needs a display; unset MUJOCO_GL or set it to egl or osmesa")
+        raise RenderError(_NO_DISPLAY)
     try:
         if backend == "egl":
             from mujoco.egl import GLContext
@@ -109,9 +128,16 @@ def offscreen(model: Any, width: int, height: int, max_geom: int) -> Iterator[tu
             f"MUJOCO_GL={backend} does not work ({type(exc).__name__}: {exc}); install the Debian packages "
             f"{GL_PACKAGES.get(backend, GL_PACKAGES['egl'])}"
         ) from None
-    scene = mujoco.MjvScene(model, maxgeom=max_geom)
-    mjr = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_150)
-    mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, mjr)
+    try:
+        scene = mujoco.MjvScene(model, maxgeom=max_geom)
+        mjr = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_150)
+        mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, mjr)
+    except Exception as exc:  # mujoco.FatalError and the like: the context has no usable OpenGL
+        ctx.free()
+        raise RenderError(
+            f"MUJOCO_GL={backend} gave no usable OpenGL ({type(exc).__name__}: {exc}); install the Debian packages "
+            f"{GL_PACKAGES['egl']} and set MUJOCO_GL=egl"
+        ) from None
     try:
         yield scene, mjr
     finally:

@@ -26,19 +26,18 @@ import numpy as np
 from fibo_qp.analysis.ink import ink_mask, runs
 from fibo_qp.record.trace import Trace
 from fibo_qp.strokes import Strokes
+from fibo_qp.viz.camera import CameraPose, frame_view
 from fibo_qp.viz.gl import RenderError, choose_gl_backend, offscreen
 
 if TYPE_CHECKING:
     from fibo_qp.robot import Robot
 
 __all__ = [
-    "CAMERA_MARGIN",
-    "CAMERA_TILT",
-    "CAMERA_TURN",
     "INK_RGBA",
     "INK_TOL",
     "INK_WIDTH",
     "RenderError",
+    "camera_pose",
     "choose_gl_backend",
     "frame_count",
     "frame_ticks",
@@ -51,9 +50,6 @@ __all__ = [
 INK_RGBA = (0.08, 0.19, 0.48, 1.0)  # the ink's colour, as in drawing.png
 INK_TOL = 0.00005  # the ink's straight segments stay this close to every ink sample [m]
 INK_WIDTH = 0.05  # width of the ink line in the video [letter heights]
-CAMERA_TILT = 50.0  # camera's angle from the canvas normal [deg]
-CAMERA_TURN = 35.0  # camera's turn about the normal, from straight across the text toward its start [deg]
-CAMERA_MARGIN = 1.08  # camera distance over the closest that frames everything
 
 
 def frame_count(duration: float, fps: float, speed: float = 1.0) -> int:
@@ -162,47 +158,71 @@ def _stage(robot: Robot, strokes: Strokes, width: int, height: int) -> Any:
     return model, corners
 
 
-def _camera(model: Any, data: Any, trace: Trace, strokes: Strokes, corners: np.ndarray, aspect: float) -> Any:
-    """A free camera on the far side of the canvas from the arm, tilted ``CAMERA_TILT`` from the normal and turned
-    ``CAMERA_TURN`` about it, that frames the plate, the pen path and the arm's geoms over the whole run."""
+def _arm_points(model: Any, data: Any, trace: Trace, qadr: np.ndarray) -> np.ndarray:
+    """Corners of the arm's geoms' bounding boxes at 16 moments of the run [m, world], shape (16, g, 8, 3)."""
     import mujoco
 
-    c = strokes.canvas
-    tilt, turn = math.radians(CAMERA_TILT), math.radians(CAMERA_TURN)
-    side = math.cos(turn) * -c.v + math.sin(turn) * -c.u  # in the plane, from the text toward the camera
-    fwd = -(math.cos(tilt) * c.normal + math.sin(tilt) * side)  # camera -> lookat, unit
-    right = np.cross(fwd, c.normal)
-    right /= np.linalg.norm(right)
-    up = np.cross(right, fwd)
     canvas_body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "canvas")
     arm = np.flatnonzero((model.geom_bodyid > 0) & (model.geom_bodyid != canvas_body))
     box = model.geom_aabb[arm]  # (g, 6): centre and half sizes in the geom frame [m]
     signs = np.array([[a, b, d] for a in (-1, 1) for b in (-1, 1) for d in (-1, 1)], dtype=float)  # (8, 3)
     local = box[:, None, :3] + signs[None] * box[:, None, 3:]  # (g, 8, 3)
-    parts = [trace.p, corners]
-    qadr = robot_qpos(model, trace)
-    for i in np.linspace(0, len(trace.t) - 1, 16).astype(int):  # the arm's geoms over the run
+    parts = []
+    for i in np.linspace(0, len(trace.t) - 1, 16).astype(int):
         data.qpos[qadr] = trace.q[i]
         mujoco.mj_kinematics(model, data)
         rot = data.geom_xmat[arm].reshape(-1, 3, 3)
-        parts.append((data.geom_xpos[arm][:, None] + np.einsum("gij,gkj->gki", rot, local)).reshape(-1, 3))
-    pts = np.concatenate(parts)
-    tan_y = math.tan(math.radians(model.vis.global_.fovy) / 2)
-    tan_x = tan_y * aspect
-    lookat = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
-    for _ in range(4):  # centre the points in the image, then fit the distance; converges in a few rounds
-        rel = pts - lookat
-        dist = float(np.max(np.maximum(np.abs(rel @ right) / tan_x, np.abs(rel @ up) / tan_y) - rel @ fwd))
-        depth = dist + rel @ fwd
-        x, y = rel @ right / depth, rel @ up / depth  # image coordinates [tan of the angle]
-        lookat = lookat + dist * (0.5 * (x.max() + x.min()) * right + 0.5 * (y.max() + y.min()) * up)
-    cam = mujoco.MjvCamera()
-    cam.type = mujoco.mjtCamera.mjCAMERA_FREE
-    cam.lookat[:] = lookat
-    cam.distance = CAMERA_MARGIN * dist
-    cam.azimuth = math.degrees(math.atan2(fwd[1], fwd[0]))
-    cam.elevation = math.degrees(math.asin(float(np.clip(fwd[2], -1.0, 1.0))))
-    return cam
+        parts.append(data.geom_xpos[arm][:, None] + np.einsum("gij,gkj->gki", rot, local))
+    return np.array(parts).reshape(16, len(arm), 8, 3)
+
+
+def _text_points(trace: Trace, strokes: Strokes, corners: np.ndarray) -> np.ndarray:
+    """What the camera must show whole: the plate's corners, the strokes and the ink [m, world], shape (k, 3)."""
+    ink = trace.p[ink_mask(trace, strokes.canvas)]
+    return np.concatenate([corners, ink, *(s.points for s in strokes.strokes)])
+
+
+def camera_pose(robot: Robot, trace: Trace, strokes: Strokes, width: int = 640, height: int = 480) -> CameraPose:
+    """The camera of :func:`render_video` for this run and frame size (:func:`~fibo_qp.viz.camera.frame_view`)."""
+    import mujoco
+
+    model, corners = _stage(robot, strokes, width, height)
+    return _camera(model, mujoco.MjData(model), trace, strokes, corners, width / height)
+
+
+def _hidden_share(model: Any, data: Any, trace: Trace, qadr: np.ndarray, points: np.ndarray) -> Any:
+    """A function of a camera pose: the share of ``points`` [m, world], shape (k, 3), that the arm's geoms hide
+    from it (a ray from the camera meets one first), on average over 8 moments of the run."""
+    import mujoco
+
+    canvas_body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "canvas")
+    pts = points[:: max(1, len(points) // 120)]
+    ticks = np.linspace(0, len(trace.t) - 1, 8).astype(int)
+    geomid, dist = np.zeros(len(pts), dtype=np.int32), np.zeros(len(pts))
+
+    def share(pose: CameraPose) -> float:
+        origin = pose.position
+        vec = pts - origin
+        length = np.linalg.norm(vec, axis=1)
+        unit = np.ascontiguousarray((vec / length[:, None]).ravel())
+        hidden = 0
+        for tick in ticks:
+            data.qpos[qadr] = trace.q[tick]
+            mujoco.mj_kinematics(model, data)
+            mujoco.mj_multiRay(model, data, origin, unit, None, 0, canvas_body, geomid, dist, None, len(pts), 10.0)
+            hidden += int(np.count_nonzero((dist >= 0) & (dist < length - 1e-3)))
+        return hidden / (len(pts) * len(ticks))
+
+    return share
+
+
+def _camera(model: Any, data: Any, trace: Trace, strokes: Strokes, corners: np.ndarray, aspect: float) -> CameraPose:
+    qadr = robot_qpos(model, trace)
+    arm = _arm_points(model, data, trace, qadr).reshape(-1, 3)
+    text = _text_points(trace, strokes, corners)
+    strokes_pts = np.concatenate([s.points for s in strokes.strokes]) if strokes.strokes else corners
+    hidden = _hidden_share(model, data, trace, qadr, strokes_pts)
+    return frame_view(strokes.canvas, text, arm, float(model.vis.global_.fovy), aspect, hidden)
 
 
 def robot_qpos(model: Any, trace: Trace) -> np.ndarray:
@@ -225,7 +245,7 @@ def _frames(
     model, corners = _stage(robot, strokes, width, height)
     data = mujoco.MjData(model)
     qadr = robot_qpos(model, trace)
-    cam = _camera(model, data, trace, strokes, corners, width / height)
+    cam = _camera(model, data, trace, strokes, corners, width / height).mjv_camera()
     normal = strokes.canvas.normal
     half_w = INK_WIDTH * strokes.canvas.letter_height / 2  # [m]
     on_plane = trace.p - np.outer(strokes.canvas.distance(trace.p), normal)
@@ -305,25 +325,31 @@ def render_video(
     import imageio_ffmpeg
 
     out_path = Path(out_path)
-    writer = imageio_ffmpeg.write_frames(
-        str(out_path),
-        (width, height),
-        fps=fps,
-        codec="libx264",
-        pix_fmt_out="yuv420p",
-        quality=7,
-        macro_block_size=2,
-        ffmpeg_log_level="error",
-        output_params=["-preset", "veryfast"],
-    )
-    writer.send(None)
+    frames = _frames(robot, trace, strokes, ticks, width, height, speed)
     try:
-        for rgb in _frames(robot, trace, strokes, ticks, width, height, speed):
-            writer.send(np.ascontiguousarray(rgb))
-    except BaseException:
-        writer.close()
-        out_path.unlink(missing_ok=True)  # no partial video left behind
-        raise
+        first = next(frames)  # the GL context is made here: a backend that fails raises before the file is opened
+        writer = imageio_ffmpeg.write_frames(
+            str(out_path),
+            (width, height),
+            fps=fps,
+            codec="libx264",
+            pix_fmt_out="yuv420p",
+            quality=7,
+            macro_block_size=2,
+            ffmpeg_log_level="error",
+            output_params=["-preset", "veryfast"],
+        )
+        writer.send(None)
+        try:
+            writer.send(np.ascontiguousarray(first))
+            for rgb in frames:
+                writer.send(np.ascontiguousarray(rgb))
+        except BaseException:
+            writer.close()
+            out_path.unlink(missing_ok=True)  # no partial video left behind
+            raise
+    finally:
+        frames.close()
     writer.close()
     return out_path
 
