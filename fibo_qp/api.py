@@ -100,8 +100,9 @@ class Drawing:
             if pictures:
                 from fibo_qp.viz.render import render_drawing, render_plots
 
-                render_drawing(trace, strokes, folder / "drawing.png")
-                render_plots(trace, strokes, folder / "plots.png")
+                report = self.report.to_dict()
+                render_drawing(trace, strokes, folder / "drawing.png", report)
+                render_plots(trace, strokes, folder / "plots.png", report, self.pen_axis_errors())
             if video:
                 from fibo_qp.viz.video import RenderError, render_video
 
@@ -111,6 +112,19 @@ class Drawing:
                     self.video_error = str(exc)
 
         write_outputs(out, write)
+        return out
+
+    def pen_axis_errors(self) -> np.ndarray | None:
+        """The pen axis's angle from the canvas normal [deg] at each tick while drawing (state ``DRAW``; NaN at the
+        other ticks), shape (T,); None for an arm that does not hold its pen's axis (``ik.axis_cost`` 0)."""
+        if self.job.config["ik"]["axis_cost"] <= 0:
+            return None
+        from fibo_qp.kinematics.numeric import pen_axis_errors
+
+        tr = self.result.trace
+        down = tr.state == "DRAW"
+        out = np.full(len(tr.t), np.nan)
+        out[down] = pen_axis_errors(self.job.robot, tr.q[down], self.job.canvas.normal)
         return out
 
     def __repr__(self) -> str:

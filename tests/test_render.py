@@ -1,134 +1,21 @@
-"""Pictures and video of a run, from a synthetic trace.csv + strokes.json written per CONTRACT.md.
-
-The synthetic run draws a straight line and a half circle on the default canvas. The pen reference p_ref moves at
-constant speed (travel and lowering at the lift height, then along each stroke); the measured pen p lags it by two
-ticks and wobbles by 0.2 mm across the path; q and q_ref come from the lab arm's closed-form IK of p and p_ref.
-"""
+"""The pictures of a run (drawing.png, plots.png), from a synthetic trace.csv + strokes.json (see synthetic_run)."""
 
 from __future__ import annotations
 
-import csv
-import json
-import math
-import os
 from pathlib import Path
 
-import imageio_ffmpeg
 import numpy as np
 import pytest
+from matplotlib.collections import LineCollection
 from matplotlib.image import imread
+from synthetic_run import CANVAS, LINE_AND_ARC, glyph_strokes, write_run
 
 from fibo_qp.analysis.ink import ink_mask
-from fibo_qp.kinematics.analytic import AnalyticKinematics
-from fibo_qp.record.trace import TraceFormatError, read_trace
+from fibo_qp.record.trace import Trace, TraceFormatError, read_trace
 from fibo_qp.robot import Robot
 from fibo_qp.strokes import Strokes
-from fibo_qp.viz import gl, video
-from fibo_qp.viz.render import DPI, drawing_figure, path_errors, render_drawing, render_plots
-
-CANVAS = {
-    "origin": [0.19, -0.065, 0.0],
-    "u": [0.0, 1.0, 0.0],
-    "normal": [0.0, 0.0, 1.0],
-    "letter_height": 0.04,
-    "letter_spacing": 0.25,
-    "lift": 0.01,
-}
-WOBBLE = 0.0002  # measured pen's wobble across the path [m]
-
-
-def _dense(points: np.ndarray, step: float) -> np.ndarray:
-    """Resample a polyline [m], shape (k, 3), at equal arc length no more than ``step`` [m] apart."""
-    seg = np.linalg.norm(np.diff(points, axis=0), axis=1)
-    s = np.concatenate([[0.0], np.cumsum(seg)])
-    n = max(2, math.ceil(s[-1] / step) + 1)
-    s_new = np.linspace(0.0, s[-1], n)
-    return np.stack([np.interp(s_new, s, points[:, i]) for i in range(3)], axis=1)
-
-
-def glyph_strokes(glyphs: list[tuple[str, float, list[np.ndarray]]], canvas: dict) -> list[dict]:
-    """World strokes of glyphs laid out per CONTRACT.md: [(letter, advance, [stroke (k, 2) in glyph units])]."""
-    origin, u, n = (np.asarray(canvas[k], dtype=float) for k in ("origin", "u", "normal"))
-    v, h = np.cross(n, u), canvas["letter_height"]
-    out, offset = [], 0.0
-    for letter, advance, glyph in glyphs:
-        for i, xy in enumerate(glyph):
-            world = origin + h * ((xy[:, :1] + offset) * u + xy[:, 1:] * v)
-            out.append({"letter": letter, "stroke": i, "points": _dense(world, 0.0009).tolist()})
-        offset += advance + canvas["letter_spacing"]
-    return out
-
-
-def write_run(out: Path, robot: Robot, strokes: list[dict], text: str, dt: float = 0.01) -> tuple[Path, Path]:
-    """Write ``trace.csv`` and ``strokes.json`` for a run that draws ``strokes``; return their paths."""
-    ik = AnalyticKinematics(robot)
-    n = np.asarray(CANVAS["normal"])
-    up = CANVAS["lift"] * n
-    speed = 0.05  # pen speed [m/s]
-    rows: list[tuple[str, str, int, int, np.ndarray]] = []  # state, letter, stroke, pen_down, p_ref
-
-    def move(path: np.ndarray, state: str, letter: str, stroke: int, pen: int) -> None:
-        for p in _dense(path, speed * dt)[1:]:
-            rows.append((state, letter, stroke, pen, p))
-
-    first = np.asarray(strokes[0]["points"][0])
-    for _ in range(10):
-        rows.append(("idle", "", -1, 0, first + up))
-    for s in strokes:
-        pts = np.asarray(s["points"])
-        move(np.stack([rows[-1][4], pts[0] + up]), "travel", s["letter"], s["stroke"], 0)
-        move(np.stack([pts[0] + up, pts[0]]), "lower", s["letter"], s["stroke"], 0)
-        move(pts, "draw", s["letter"], s["stroke"], 1)
-        move(np.stack([pts[-1], pts[-1] + up]), "lift", s["letter"], s["stroke"], 0)
-    for _ in range(10):
-        rows.append(("done", "", -1, 0, rows[-1][4]))
-
-    t = dt * np.arange(len(rows))
-    p_ref = np.array([r[4] for r in rows])
-    p = np.concatenate([p_ref[:1], p_ref[:1], p_ref[:-2]])  # two ticks late
-    p = p + WOBBLE * np.sin(2 * np.pi * 3 * t)[:, None] * np.cross(n, CANVAS["u"])
-    q_ref = np.array([ik.ipk(x) for x in p_ref])
-    q = np.array([ik.ipk(x) for x in p])
-    dq_ref, dq = np.gradient(q_ref, t, axis=0), np.gradient(q, t, axis=0)
-    dq_cmd = np.clip(dq_ref + 20.0 * (q_ref - q), -robot.velocity_limit, robot.velocity_limit)
-
-    names = robot.joint_names
-    header = ["t", "state", "letter", "stroke", "pen_down"]
-    for group in ("q", "dq", "dq_cmd", "q_ref", "dq_ref"):
-        header += [f"{group}_{j}" for j in names]
-    header += ["px", "py", "pz", "px_ref", "py_ref", "pz_ref"]
-    trace_path = out / "trace.csv"
-    with trace_path.open("w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(header)
-        for k, (state, letter, stroke, pen, _) in enumerate(rows):
-            nums = np.concatenate([q[k], dq[k], dq_cmd[k], q_ref[k], dq_ref[k], p[k], p_ref[k]])
-            w.writerow([f"{t[k]:.4f}", state, letter, stroke, pen, *(f"{x:.9g}" for x in nums)])
-    joints = {
-        j: {
-            "velocity_limit": float(robot.velocity_limit[i]),
-            "acceleration_limit": float(robot.acceleration_limit[i]),
-            "range": [float(robot.q_lower[i]), float(robot.q_upper[i])],
-        }
-        for i, j in enumerate(names)
-    }
-    doc = {
-        "text": text,
-        "model": str(robot.scene_path),
-        "pen_site": "pen_tip",
-        "joints": joints,
-        "canvas": CANVAS,
-        "strokes": strokes,
-    }
-    strokes_path = out / "strokes.json"
-    strokes_path.write_text(json.dumps(doc))
-    return trace_path, strokes_path
-
-
-LINE_AND_ARC = [
-    ("I", 0.2, [np.array([[0.1, 0.0], [0.1, 1.0]])]),
-    ("C", 0.8, [np.array([[0.5 + 0.4 * math.cos(a), 0.5 + 0.4 * math.sin(a)] for a in np.linspace(0.5, 5.8, 40)])]),
-]
+from fibo_qp.viz.figure import decimate, letter_spans
+from fibo_qp.viz.render import DPI, drawing_figure, path_errors, plots_figure, render_drawing, render_plots
 
 
 @pytest.fixture(scope="module")
@@ -201,85 +88,106 @@ def test_plots_are_not_blank(run: tuple[Path, Path], tmp_path: Path, lab_arm: Ro
     assert 0.02 < _saturated(img).mean() < 0.6  # curves and the state band, on a white background
 
 
-def test_frame_count_is_ceil_of_duration_times_fps_over_speed() -> None:
-    assert video.frame_count(2.0, 30, 1.0) == 60
-    assert video.frame_count(1.0, 25, 2.0) == 13
-    assert video.frame_count(0.0, 30, 1.0) == 1
-    t = np.arange(0.0, 1.0 + 1e-9, 0.002)
-    ticks = video.frame_ticks(t, 25, 2.0)
-    assert len(ticks) == 13 and ticks[0] == 0 and ticks[-1] == len(t) - 1
-    np.testing.assert_allclose(t[ticks[:-1]], 0.08 * np.arange(12), atol=1e-9)
-    with pytest.raises(ValueError, match="positive"):
-        video.frame_count(1.0, 0, 1.0)
+def _ink_collection(fig) -> LineCollection:  # type: ignore[no-untyped-def]
+    """The ink: the drawing's LineCollection coloured by an array."""
+    return next(c for c in fig.axes[0].collections if isinstance(c, LineCollection) and c.get_array() is not None)
 
 
-def test_choose_gl_backend_respects_mujoco_gl(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setenv("MUJOCO_GL", "osmesa")
-    monkeypatch.setattr(gl, "_probe", lambda b: pytest.fail("must not probe when MUJOCO_GL is set"))
-    assert video.choose_gl_backend() == "osmesa"
-
-
-def test_choose_gl_backend_falls_back_to_osmesa(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.delenv("MUJOCO_GL", raising=False)
-    tried = []
-    monkeypatch.setattr(gl, "_probe", lambda b: tried.append(b) or (None if b == "osmesa" else "no EGL"))
-    assert video.choose_gl_backend() == "osmesa"
-    assert tried == ["egl", "osmesa"]
-    assert os.environ["MUJOCO_GL"] == "osmesa"
-
-
-def test_choose_gl_backend_says_what_to_install(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.delenv("MUJOCO_GL", raising=False)
-    monkeypatch.setattr(gl, "_probe", lambda b: f"cannot load lib{b}")
-    with pytest.raises(video.RenderError) as info:
-        video.choose_gl_backend()
-    msg = str(info.value)
-    assert "\n" not in msg
-    assert "libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1" in msg and "libosmesa6" in msg
-    assert info.value.reasons == {"egl": "cannot load libegl", "osmesa": "cannot load libosmesa"}
-
-
-def test_ink_segments_follow_the_ink_within_tolerance(run: tuple[Path, Path]) -> None:
+def test_colour_scale_spans_the_runs_errors(run: tuple[Path, Path]) -> None:
     trace, strokes = read_trace(run[0]), Strokes.read(run[1])
-    c = strokes.canvas
-    ends, start, end = video.ink_segments(trace, strokes)
-    ink = np.flatnonzero(ink_mask(trace, c))
-    assert np.all(start < end) and np.all(np.diff(end) > 0)
-    assert 10 < len(ends) < len(ink) / 5  # straight runs merge; the arc keeps a vertex every few mm
-    np.testing.assert_allclose(c.distance(ends.reshape(-1, 3)), 0.0, atol=1e-12)
-    on_plane = trace.p - np.outer(c.distance(trace.p), c.normal)
-    np.testing.assert_allclose(ends[:, 0], on_plane[start])
-    for i in ink:  # every ink sample is within INK_TOL of the segment being drawn at its tick
-        k = int(np.searchsorted(end, i))
-        a, b = ends[k]
-        s_ = np.clip((on_plane[i] - a) @ (b - a) / ((b - a) @ (b - a)), 0.0, 1.0)
-        assert np.linalg.norm(on_plane[i] - a - s_ * (b - a)) <= video.INK_TOL + 1e-12
+    ink = ink_mask(trace, strokes.canvas)
+    top = 1000.0 * float(path_errors(trace.p[ink], strokes).max())  # [mm], from the wobble and the lag
+    assert 0.15 < top < 1.0  # the old fixed 0..1 mm scale would show this run in the lower half only
+    lc = _ink_collection(drawing_figure(trace, strokes, {"budgets": {"max_path_error_mm": 5.0}}))
+    assert lc.norm.vmin == 0.0 and top <= lc.norm.vmax <= 1.1 * top
+    colours = lc.to_rgba(lc.get_array())
+    assert len(np.unique(np.round(colours[:, :3], 2), axis=0)) > 20  # a gradient over the run, not one colour
+    assert np.ptp(colours[:, :3], axis=0).max() > 0.4
 
 
-def test_video_has_the_expected_frame_count(run: tuple[Path, Path], lab_arm: Robot, tmp_path: Path) -> None:
+def test_ink_over_the_budget_is_red(run: tuple[Path, Path]) -> None:
     trace, strokes = read_trace(run[0]), Strokes.read(run[1])
-    fps, speed = 25, 4.0  # a ~3.5 s run in under a second of video
-    out = video.render_video(
-        lab_arm, trace, strokes, tmp_path / "video.mp4", fps=fps, speed=speed, width=160, height=120
-    )
-    n_frames, _ = imageio_ffmpeg.count_frames_and_secs(str(out))
-    assert n_frames == video.frame_count(trace.duration, fps, speed) == math.ceil(trace.duration * fps / speed)
-    reader = imageio_ffmpeg.read_frames(str(out))
-    meta = next(reader)
-    assert meta["size"] == (160, 120) and meta["fps"] == pytest.approx(fps)
-    frames = [np.frombuffer(f, dtype=np.uint8).reshape(120, 160, 3) for f in reader]
-    assert len(frames) == n_frames
-    assert frames[-1].std() > 10  # a picture, not a blank frame
-    assert np.abs(frames[-1].astype(int) - frames[0]).mean() > 0.5  # the arm moved and ink appeared
+    budget = 0.1  # [mm], below the run's largest error
+    fig = drawing_figure(trace, strokes, {"budgets": {"max_path_error_mm": budget}})
+    lc = _ink_collection(fig)
+    err, rgb = np.asarray(lc.get_array()), lc.to_rgba(lc.get_array())[:, :3]
+    red = (rgb[:, 0] > 0.35) & (rgb[:, 1] < 0.2) & (rgb[:, 2] < 0.2)
+    assert (err > budget).any() and (err <= budget).any()
+    assert red[err > 1.02 * budget].all() and not red[err < 0.98 * budget].any()
+    cbar_ax = fig.axes[1]  # the colour bar marks the budget with a line at its value
+    assert any(np.allclose(line.get_ydata(), budget) for line in cbar_ax.lines)
 
 
-def test_video_without_gl_fails_cleanly(
-    run: tuple[Path, Path], lab_arm: Robot, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    monkeypatch.delenv("MUJOCO_GL", raising=False)
-    monkeypatch.setattr(gl, "_probe", lambda b: "no GL here")
+def test_repeated_letters_get_one_label_each(tmp_path: Path, lab_arm: Robot) -> None:
+    three = [("I", 0.2, [np.array([[0.1, 0.0], [0.1, 1.0]])])] * 3
+    two_strokes = [("T", 0.8, [np.array([[0.0, 1.0], [0.8, 1.0]]), np.array([[0.4, 1.0], [0.4, 0.0]])])]
+    trace_path, strokes_path = write_run(tmp_path, lab_arm, glyph_strokes(three + two_strokes, CANVAS), "IIIT")
+    trace, strokes = read_trace(trace_path), Strokes.read(strokes_path)
+    spans = letter_spans(trace)
+    assert [letter for letter, _ in spans] == ["I", "I", "I", "T"]
+    assert [len(s) for _, s in spans] == [1, 1, 1, 2]  # the T's two strokes are one occurrence
+    fig = drawing_figure(trace, strokes)
+    labels = [t.get_text() for t in fig.axes[2].texts]  # the error panel's letter labels
+    assert labels.count("I") == 3 and labels.count("T") == 1
+
+
+def _with_fault(trace: Trace, at: float) -> Trace:
+    """The trace with the scheduler in FAULT from ``at`` [s] on."""
+    state = trace.state.astype(object)
+    state[trace.t >= at] = "FAULT"
+    return Trace(**{**trace.__dict__, "state": np.array(state, dtype=str)})
+
+
+def test_plots_show_acceleration_range_axis_and_faults(run: tuple[Path, Path], lab_arm: Robot) -> None:
     trace, strokes = read_trace(run[0]), Strokes.read(run[1])
-    out = tmp_path / "video.mp4"
-    with pytest.raises(video.RenderError, match="install the Debian packages"):
-        video.render_video(lab_arm, trace, strokes, out, width=160, height=120)
-    assert not out.exists()
+    n = len(trace.joint_names)
+    fault_at, push = 2.5, (1.0, 1.3)
+    trace = _with_fault(trace, fault_at)
+    report = {
+        "fault_reason": "missed via point",
+        "push": {"start_s": push[0], "duration_s": push[1] - push[0]},
+        "budgets": {"max_pen_axis_error_deg": 2.0},
+    }
+    axis = np.where(trace.pen_down, 0.5 + 0.1 * np.sin(trace.t), np.nan)  # [deg]
+    fig = plots_figure(trace, strokes, report, axis)
+    labels = [ax.get_ylabel() for ax in fig.axes]
+    acc_axes = [ax for ax in fig.axes if "ddot q" in ax.get_ylabel()]
+    assert len(acc_axes) == n
+    for ax, lim in zip(acc_axes, lab_arm.acceleration_limit, strict=True):  # ± the limit, as red dotted lines
+        levels = {round(float(line.get_ydata()[0]), 9) for line in ax.lines if np.ptp(line.get_ydata()) == 0}
+        assert {round(lim, 9), round(-lim, 9)} <= levels
+        assert ax.get_ylim()[1] > lim
+    assert sum("range" in label for label in labels) == 1
+    assert sum("pen axis" in label for label in labels) == 1
+    time_axes = [ax for ax in fig.axes if ax.get_xlim() == (trace.t[0], trace.t[-1])]
+    assert len(time_axes) >= 2 * n + 4
+    for ax in time_axes:  # the fault's moment is a vertical line on every panel over time
+        assert any(np.allclose(line.get_xdata(), fault_at, atol=0.011) for line in ax.lines)
+    assert any("FAULT" in t.get_text() for ax in fig.axes for t in ax.texts)
+    assert len(plots_figure(trace, strokes).axes) == len(fig.axes) - 1  # no pen-axis error given: no such panel
+
+
+def test_pictures_are_written_and_not_blank(run: tuple[Path, Path], tmp_path: Path) -> None:
+    trace, strokes = read_trace(run[0]), Strokes.read(run[1])
+    for render, name in ((render_drawing, "drawing.png"), (render_plots, "plots.png")):
+        path = render(trace, strokes, tmp_path / name)
+        assert path.stat().st_size > 20_000
+        img = imread(path)
+        assert 0.01 < _saturated(img).mean() < 0.6
+
+
+def test_decimate_keeps_every_columns_extremes() -> None:
+    rng = np.random.default_rng(3)
+    t = np.linspace(0.0, 10.0, 100_001)
+    y = np.sin(t) + 0.1 * rng.standard_normal(len(t))
+    y[40_000:41_000] = np.nan  # a gap
+    td, yd = decimate(t, y, 500)
+    assert len(td) <= 4 * 500 + 8
+    assert np.nanmax(yd) == np.nanmax(y) and np.nanmin(yd) == np.nanmin(y)
+    col, cold = (t / 10.0 * 500).astype(int).clip(0, 499), (td / 10.0 * 500).astype(int).clip(0, 499)
+    for c in (3, 250, 499):  # per pixel column, the same extent
+        assert np.nanmax(yd[cold == c]) == np.nanmax(y[col == c])
+        assert np.nanmin(yd[cold == c]) == np.nanmin(y[col == c])
+    assert np.isnan(yd).any() and np.isnan(yd[(td > t[40_000]) & (td < t[40_999])]).all()  # the gap stays one
+    short = np.arange(100.0)
+    assert len(decimate(short, short, 500)[0]) == 100  # short series as they are

@@ -116,13 +116,13 @@ def drawing_figure(trace: Trace, strokes: Strokes, report: Mapping[str, Any] | N
 
     pt_per_mm = 72.0 * scale
     band_pt = max(2.0 * budget * pt_per_mm, BAND_MIN_PT)
-    band = LineCollection(intended, color=BAND, lw=band_pt, capstyle="round", joinstyle="round", zorder=1)
+    band = LineCollection(list(intended), color=BAND, lw=band_pt, capstyle="round", joinstyle="round", zorder=1)
     ax.add_collection(band)
     top_err = float(np.nanmax(err_mm)) if ink.any() else 0.0
     vmax = max(1.05 * top_err, 1e-3)
     cmap, norm = error_colormap(vmax, budget), Normalize(0.0, vmax)
     segs, seg_err = _ink_segments(uv, err_mm, ink, INK_STEP_PX / (DPI * scale))
-    lc = LineCollection(segs, cmap=cmap, norm=norm, lw=INK_PT, capstyle="round", joinstyle="round", zorder=2)
+    lc = LineCollection(list(segs), cmap=cmap, norm=norm, lw=INK_PT, capstyle="round", joinstyle="round", zorder=2)
     lc.set_array(seg_err)
     ax.add_collection(lc)
     dots = [a for a, b in runs(ink) if b - a == 1]  # a touch of the pen: one tick of ink

@@ -3,7 +3,7 @@ the letters' occurrences along the trace, the fault moments, and writing a PNG s
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -56,11 +56,13 @@ def decimate(t: np.ndarray, y: np.ndarray, columns: int) -> tuple[np.ndarray, np
     if len(t) < 8 * columns or t[-1] <= t[0]:
         return t, y
     if np.isnan(y).any():  # each stretch between gaps on its own, a NaN between them
-        ts, ys, per_s = [], [], columns / (t[-1] - t[0])
+        ts: list[np.ndarray] = []
+        ys: list[np.ndarray] = []
+        per_s = columns / (t[-1] - t[0])
         for a, b in runs(~np.isnan(y)):
             part = decimate(t[a:b], y[a:b], max(1, int(np.ceil(per_s * (t[b - 1] - t[a])))))
-            ts += [part[0], [t[b - 1]]]
-            ys += [part[1], [np.nan]]
+            ts += [part[0], t[b - 1 : b]]
+            ys += [part[1], np.array([np.nan])]
         return (np.concatenate(ts), np.concatenate(ys)) if ts else (t[:0], y[:0])
     col = np.minimum(((t - t[0]) / (t[-1] - t[0]) * columns).astype(int), columns - 1)
     starts = np.flatnonzero(np.diff(col, prepend=-1))
@@ -74,10 +76,11 @@ def decimate(t: np.ndarray, y: np.ndarray, columns: int) -> tuple[np.ndarray, np
     return t_out, y_out
 
 
-def time_grid(ax: Axes, ticks: np.ndarray, labels: bool) -> None:
+def time_grid(ax: Axes, ticks: Sequence[float] | np.ndarray, labels: bool) -> None:
     """Vertical grid lines at ``ticks`` [s] (those within the x limits) as one collection; tick marks and labels
     only where ``labels``."""
     lo, hi = ax.get_xlim()
+    ticks = np.asarray(ticks, dtype=float)
     ticks = ticks[(ticks >= lo) & (ticks <= hi)]
     ax.vlines(ticks, 0.0, 1.0, transform=ax.get_xaxis_transform(), color="0.9", lw=0.6, zorder=0)
     if labels:
