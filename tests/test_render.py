@@ -11,6 +11,7 @@ from matplotlib.image import imread
 from synthetic_run import CANVAS, LINE_AND_ARC, glyph_strokes, write_run
 
 from fibo_qp.analysis.ink import ink_mask
+from fibo_qp.analysis.metrics import point_to_polyline
 from fibo_qp.record.trace import Trace, TraceFormatError, read_trace
 from fibo_qp.robot import Robot
 from fibo_qp.strokes import Strokes
@@ -151,7 +152,7 @@ def test_plots_show_acceleration_range_axis_and_faults(run: tuple[Path, Path], l
     axis = np.where(trace.pen_down, 0.5 + 0.1 * np.sin(trace.t), np.nan)  # [deg]
     fig = plots_figure(trace, strokes, report, axis)
     labels = [ax.get_ylabel() for ax in fig.axes]
-    acc_axes = [ax for ax in fig.axes if "ddot q" in ax.get_ylabel()]
+    acc_axes = [ax for ax in fig.axes if "[rad/s\u00b2]" in ax.get_ylabel()]
     assert len(acc_axes) == n
     for ax, lim in zip(acc_axes, lab_arm.acceleration_limit, strict=True):  # ± the limit, as red dotted lines
         levels = {round(float(line.get_ydata()[0]), 9) for line in ax.lines if np.ptp(line.get_ydata()) == 0}
@@ -191,3 +192,15 @@ def test_decimate_keeps_every_columns_extremes() -> None:
     assert np.isnan(yd).any() and np.isnan(yd[(td > t[40_000]) & (td < t[40_999])]).all()  # the gap stays one
     short = np.arange(100.0)
     assert len(decimate(short, short, 500)[0]) == 100  # short series as they are
+
+
+def test_pruned_path_errors_equal_the_brute_force(run: tuple[Path, Path]) -> None:
+    strokes = Strokes.read(run[1])
+    c = strokes.canvas
+    rng = np.random.default_rng(7)
+    lo = np.min([c.to_plane(s.points).min(axis=0) for s in strokes.strokes], axis=0) - 0.01
+    hi = np.max([c.to_plane(s.points).max(axis=0) for s in strokes.strokes], axis=0) + 0.01
+    uv = rng.uniform(lo, hi, size=(3000, 2))  # [m], around and between the strokes
+    world = c.origin + uv[:, :1] * c.u + uv[:, 1:] * c.v + rng.normal(0.0, 0.001, (3000, 1)) * c.normal
+    brute = np.min([point_to_polyline(uv, c.to_plane(s.points)) for s in strokes.strokes], axis=0)
+    np.testing.assert_allclose(path_errors(world, strokes), brute, rtol=0, atol=1e-12)

@@ -154,9 +154,7 @@ def test_camera_frames_the_text_from_the_normals_side(robot_name: str, text: str
     assert pose.forward @ c.normal < -0.3  # looking into the canvas
     xy = pose.project(np.concatenate([s.points for s in strokes.strokes]))
     assert np.abs(xy).max() <= 1.0  # the whole text is in the frame
-    assert (
-        max(np.ptp(xy[:, 0]), np.ptp(xy[:, 1])) >= 0.3
-    )  # and not tiny: 15 % of the frame or more
+    assert max(np.ptp(xy[:, 0]), np.ptp(xy[:, 1])) >= 0.3  # and not tiny: 15 % of the frame or more
     up = pose.project(c.origin + c.letter_height * c.v) - pose.project(c.origin)  # the text's v in the image
     assert up[0, 1] > 0  # reads upright: v points up the frame
 

@@ -111,7 +111,7 @@ def plots_figure(
         )
         top_v = max(1.3 * lim, 1.05 * float(np.abs(trace.dq[:, j]).max()))
         ax.set_ylim(-top_v, top_v)
-        ax.set_ylabel(f"{name}\n" + r"$\dot q$ [rad/s]")
+        ax.set_ylabel(f"{name}\n[rad/s]")
 
         ax, alim = acc[j], float(limits.acceleration_limit[j])
         _line(ax, t, ddq[:, j], columns, color="C0", lw=0.7, alpha=0.6)
@@ -125,7 +125,7 @@ def plots_figure(
             peak > 1.02 * alim,
         )
         ax.set_ylim(-1.4 * alim, 1.4 * alim)
-        ax.set_ylabel(r"$\ddot q$ [rad/s$^2$]")
+        ax.set_ylabel(f"{name}\n[rad/s\u00b2]")
 
     ax_r, ax_q, ax_p = full[0], full[1], full[2]
     use = 100.0 * (trace.q - limits.q_lower) / (limits.q_upper - limits.q_lower)
@@ -142,10 +142,10 @@ def plots_figure(
     ax_r.legend(loc="upper left", fontsize=7, ncol=n, frameon=False)
     for j, name in enumerate(trace.joint_names):
         _line(ax_q, t, 1000.0 * np.abs(trace.q_ref[:, j] - trace.q[:, j]), full_columns, lw=1.0, label=name)
-    ax_q.set_ylabel(r"$|q_r - q|$ [mrad]")
-    ax_q.legend(loc="upper right", fontsize=7, ncol=n, frameon=False)
+    ax_q.set_ylabel("|q_ref \u2212 q|\n[mrad]")
+    _note(ax_q, "joint tracking error (colours as in the range panel)", False)
     _line(ax_p, t, 1000.0 * np.linalg.norm(trace.p - trace.p_ref, axis=1), full_columns, color="C2", lw=1.0)
-    ax_p.set_ylabel("pen error\n" + r"$|p - p_{ref}|$ [mm]")
+    ax_p.set_ylabel("pen error\n|p \u2212 p_ref| [mm]")
     if pen_axis_deg is not None:
         ax_a = full[3]
         _line(ax_a, t, pen_axis_deg, full_columns, color="C4", lw=1.0)
@@ -199,7 +199,7 @@ def plots_figure(
     fig.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 0.0), ncol=9, fontsize=8, frameon=False)
 
     legend = [
-        Line2D([], [], color="C1", lw=0.9, ls="--", label=r"reference $\dot q_r$ (right: $\ddot q_r$, solid)"),
+        Line2D([], [], color="C1", lw=0.9, ls="--", label="reference (velocity dashed, acceleration solid)"),
         Line2D([], [], color="C0", lw=1.0, label="measured"),
         Line2D([], [], color=RED, lw=0.9, ls=":", label="\u00b1 limit"),
         Line2D([], [], color=RED, marker="o", ms=3, lw=0, label="command at the limit"),
