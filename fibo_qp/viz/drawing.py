@@ -137,7 +137,7 @@ def drawing_figure(trace: Trace, strokes: Strokes, report: Mapping[str, Any] | N
     lo, hi = mid - 0.5 * np.array([box_w, box_h]) / scale, mid + 0.5 * np.array([box_w, box_h]) / scale
     fig = figure(width_in, bottom + err_h + gap + box_h + top)
     ax = add_axes(fig, left, bottom + err_h + gap, box_w, box_h)
-    cax = add_axes(fig, left + box_w + 0.15, bottom + err_h + gap + 0.05 * box_h, 0.16, 0.9 * box_h)
+    cax = add_axes(fig, left + box_w + 0.15, bottom + err_h + gap + 0.05 * box_h, 0.16, 0.9 * box_h, None)
     ax_err = add_axes(fig, left, bottom, box_w, err_h)
 
     pt_per_mm = 72.0 * scale

@@ -28,10 +28,22 @@ def figure(width: float, height: float) -> Figure:
     return fig
 
 
-def add_axes(fig: Figure, left: float, bottom: float, width: float, height: float, **kw: Any) -> Axes:
-    """Axes at a box given in inches from the figure's lower left corner [in]."""
+YLABEL_OFFSET = 0.55  # the y label's centre, left of the axes [in]
+XLABEL_OFFSET = 0.38  # the x label's centre, below the axes [in]
+
+
+def add_axes(
+    fig: Figure, left: float, bottom: float, width: float, height: float, ylabel_at: float | None = YLABEL_OFFSET
+) -> Axes:
+    """Axes at a box given in inches from the figure's lower left corner [in]; the x label ``XLABEL_OFFSET`` below
+    them and the y label ``ylabel_at`` [in] left of them (None: placed by matplotlib), so that drawing them needs no
+    measuring of the tick labels."""
     w, h = fig.get_size_inches()
-    return fig.add_axes((left / w, bottom / h, width / w, height / h), **kw)
+    ax = fig.add_axes((left / w, bottom / h, width / w, height / h))
+    if ylabel_at is not None:
+        ax.yaxis.set_label_coords(-ylabel_at / width, 0.5)
+    ax.xaxis.set_label_coords(0.5, -XLABEL_OFFSET / height)
+    return ax
 
 
 def save_png(fig: Figure, out_path: str | Path) -> Path:

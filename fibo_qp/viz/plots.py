@@ -64,7 +64,7 @@ def plots_figure(
     has_axis = pen_axis_deg is not None
     row_h, wide_h = (1.55, 1.45) if n <= 3 else (1.2, 1.3)
     wide = 3 + has_axis
-    left, right, mid, top, gap, below_joints, bottom = 0.95, 0.25, 0.85, 0.95, 0.22, 0.62, 0.85
+    left, right, mid, top, gap, below_joints, bottom = 0.95, 0.25, 1.0, 0.95, 0.22, 0.62, 0.85
     col_w, full_w = (12.0 - left - right - mid) / 2, 12.0 - left - right
     height = bottom + 0.45 + wide * (wide_h + gap) + n * (row_h + gap) + below_joints + top
     fig = figure(12.0, height)
@@ -74,7 +74,7 @@ def plots_figure(
     for _ in range(n):
         y -= row_h
         vel.append(add_axes(fig, left, y, col_w, row_h))
-        acc.append(add_axes(fig, left + col_w + mid, y, col_w, row_h))
+        acc.append(add_axes(fig, left + col_w + mid, y, col_w, row_h, ylabel_at=0.48))
         y -= gap
     y -= below_joints
     full = []
@@ -169,13 +169,13 @@ def plots_figure(
             ax.axvspan(*push, color=RED, alpha=0.18, lw=0, zorder=0)
         for when, _ in moments:
             ax.axvline(when, color=RED, lw=1.4, zorder=5)
-    for when, what in moments:
+    for k, (when, what) in enumerate(moments):
         near_end = when > t0 + 0.75 * (t1 - t0)  # written to the left of the mark there, not off the edge
         full[0].annotate(
             what,
             (when, 1.0),
             xycoords=("data", "axes fraction"),
-            xytext=(-3 if near_end else 3, -3),
+            xytext=(-3 if near_end else 3, -3 - 10 * k),  # one under the other
             textcoords="offset points",
             ha="right" if near_end else "left",
             va="top",
@@ -194,6 +194,7 @@ def plots_figure(
     label_letters(ax_s, trace, 0.5, va="center", color="white")
     ax_s.set_yticks([])
     ax_s.set_ylabel("state\n(letter)", rotation=0, ha="right", va="center")
+    ax_s.yaxis.set_label_coords(-0.1 / full_w, 0.5)
     ax_s.set_xlabel("time [s]", labelpad=2)
     handles = [Patch(color=colors[s], label=s) for s in states]
     fig.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 0.0), ncol=9, fontsize=8, frameon=False)
