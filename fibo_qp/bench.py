@@ -5,9 +5,10 @@ The benchmarks themselves are the scripts in the repository's ``benchmarks/`` fo
 ``mink.solve_ik``), ``bench_accuracy`` (the backends on the same reference, open loop), ``bench_limits`` (what
 each does at the joint-velocity limit, beyond reach and near the stretched singular pose) and
 ``bench_closed_loop`` (real-time factor of the whole drawing, and its scaling with the text's length). Like the
-robot models (``models/``), they live beside the package, so the command runs from a source checkout.
+robot models, they travel in the wheel (``fibo_qp/benchmarks``) and are read from the checkout in an editable
+install (:func:`fibo_qp.data.data_dir`).
 
-The JSON (CONTRACT.md, "Output of ``fibo-qp bench``") holds at least ``machine``, ``step_us`` (``analytic``,
+The JSON (docs/bench.md) holds at least ``machine``, ``step_us`` (``analytic``,
 ``qp_<solver>`` for each solver run, ``mink_solve_ik``: stock mink with daqp; each ``{"median", "p95"}`` [µs]),
 ``qp_speedup_vs_mink`` (mink median / our daqp median) and ``real_time_factor`` (``qp``, ``analytic``), all from the
 same run; and the sections ``accuracy``, ``limits``, ``closed_loop``, ``scaling``, ``tick_breakdown_us`` and
@@ -29,9 +30,10 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
+from fibo_qp.data import data_dir
 from fibo_qp.errors import FiboQPError
 
-BENCH_DIR = Path(__file__).resolve().parent.parent / "benchmarks"
+BENCH_DIR = data_dir("benchmarks")  # the benchmark scripts (in the package, or the checkout's benchmarks/)
 PACKAGES = ("numpy", "mujoco", "mink", "daqp", "qpsolvers", "osqp", "proxsuite", "quadprog", "ruckig")
 
 
@@ -67,12 +69,12 @@ def load_benchmark(name: str) -> ModuleType:
     """Import ``benchmarks/<name>.py`` (the folder goes on ``sys.path``: the scripts import each other).
 
     Raises:
-        FiboQPError: The folder is not there (an installed package without its source checkout).
+        FiboQPError: The script is not there (an installation built without ``benchmarks/``).
     """
     if not (BENCH_DIR / f"{name}.py").is_file():
         raise FiboQPError(
-            f"bench: {BENCH_DIR / (name + '.py')} not found; the benchmarks run from a source checkout "
-            "(git clone, then pip install -e '.[bench]')"
+            f"bench: {BENCH_DIR / (name + '.py')} not found; reinstall fibo_qp from a wheel built by its "
+            "pyproject.toml, or from a checkout (pip install -e '.[bench]')"
         )
     if str(BENCH_DIR) not in sys.path:
         sys.path.insert(0, str(BENCH_DIR))
@@ -127,7 +129,7 @@ def run_bench(budget: str = "full") -> dict[str, Any]:
 
     _log(f"IK step time, {b.steps} steps per method after {b.warmup} of warm-up ...")
     steps = load_benchmark("bench_ik_step").run(b.steps, warmup=b.warmup)
-    # Contract keys: qp_<solver>, mink_solve_ik (stock mink with daqp, as our headline step), analytic.
+    # Keys of docs/bench.md: qp_<solver>, mink_solve_ik (stock mink with daqp, as our headline step), analytic.
     keys = {k: "mink_solve_ik" if k == "mink_solve_ik_daqp" else k for k in steps}
     order = sorted(steps, key=lambda k: (not k.startswith("qp_"), k != "mink_solve_ik_daqp", k == "analytic", k))
     step_us = {keys[k]: {"median": steps[k]["median_us"], "p95": steps[k]["p95_us"]} for k in order}

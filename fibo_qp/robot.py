@@ -19,9 +19,10 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from fibo_qp.data import data_dir
 from fibo_qp.errors import ModelError
 
-MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
+MODELS_DIR = data_dir("models")  # the built-in model folders (in the package, or the checkout's models/)
 DEFAULT_ROBOT = "lab_arm"
 PEN_SITE = "pen_tip"
 
