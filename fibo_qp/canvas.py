@@ -1,4 +1,4 @@
-"""The canvas: the plane the pen writes on, and where text lands on it (config key ``canvas``, CONTRACT.md).
+"""The canvas: the plane the pen writes on, and where text lands on it (config key ``canvas``, docs/canvas.md).
 
 The canvas frame is (u, v, normal): ``u`` the writing direction, ``normal`` the plane normal pointing from the surface
 toward the pen, and ``v = normal × u`` the glyphs' "up". A glyph point (x, y) [cap heights] of glyph i lands at
@@ -27,7 +27,7 @@ from numpy.typing import ArrayLike
 
 from fibo_qp.errors import ConfigError
 
-UNIT_TOLERANCE = 1e-6  # allowed | |u| − 1 | and |u·normal| (CONTRACT.md: u is a unit vector in the plane)
+UNIT_TOLERANCE = 1e-6  # allowed | |u| − 1 | and |u·normal| (docs/canvas.md: u is a unit vector in the plane)
 
 KEYS: dict[str, str] = {
     "origin": "the world position [m] of the first glyph's baseline-left corner, e.g. [0.19, -0.065, 0.0]",

@@ -1,6 +1,6 @@
 """The ``fibo-qp`` command line.
 
-Exit codes (CONTRACT.md): 0 the drawing finished; 1 it finished but the limit report found a violation; 2 bad
+Exit codes (docs/cli.md): 0 the drawing finished; 1 it finished but the limit report found a violation; 2 bad
 input (usage, config, letters, unreachable canvas): one line ``fibo-qp: error: ...`` on stderr, no traceback, no
 output files left behind.
 """

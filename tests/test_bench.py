@@ -1,4 +1,4 @@
-"""Smoke test of ``fibo-qp bench``: every benchmark on the tiny budget, the JSON's shape (CONTRACT.md) and sanity.
+"""Smoke test of ``fibo-qp bench``: every benchmark on the tiny budget, the JSON's shape (docs/bench.md) and sanity.
 
 No timing thresholds: times depend on the machine. What is asserted are the JSON keys, that the figures are finite
 and positive, and the behaviour the benchmarks exist to show (the QP holds the velocity limit, the analytic IK
@@ -35,7 +35,7 @@ def _numbers(x: Any) -> list[float]:
     return [x] if isinstance(x, (int, float)) and not isinstance(x, bool) else []
 
 
-def test_contract_keys(result: dict[str, Any]) -> None:
+def test_documented_keys(result: dict[str, Any]) -> None:
     for key in ("machine", "step_us", "qp_speedup_vs_mink", "real_time_factor"):
         assert key in result
     for key in ("accuracy", "limits", "closed_loop", "scaling", "tick_breakdown_us", "goals"):

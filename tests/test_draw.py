@@ -1,4 +1,4 @@
-"""End to end: ``fibo-qp draw`` with both IK backends, outputs consistent with each other and with the contract."""
+"""End to end: ``fibo-qp draw`` with both IK backends, outputs consistent with each other and with docs/outputs.md."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ import pytest
 from fibo_qp.cli import main
 from fibo_qp.record.files import read_strokes, read_trace
 
-INK = 1e-3  # [m] the pen leaves ink within 1 mm of the plane (CONTRACT.md)
+INK = 1e-3  # [m] the pen leaves ink within 1 mm of the plane (docs/canvas.md)
 
 
 def dense(points: np.ndarray, step: float = 1e-5) -> np.ndarray:
@@ -51,7 +51,7 @@ def test_exit_ok_and_files_written(drawn: tuple[str, Path, int]) -> None:
     assert not any(p.name.startswith(".") for p in out.parent.iterdir() if p.name.startswith(f".{out.name}"))
 
 
-def test_trace_header_is_the_contracts(drawn: tuple[str, Path, int]) -> None:
+def test_trace_header_is_the_documented_one(drawn: tuple[str, Path, int]) -> None:
     _, out, _ = drawn
     with (out / "trace.csv").open() as f:
         header = next(csv.reader(f))

@@ -1,4 +1,4 @@
-"""Letter files and the layout of text: every built-in glyph, every malformed glyph, the contract's formula."""
+"""Letter files and the layout of text: every built-in glyph, every malformed glyph, the formula of docs/canvas.md."""
 
 from __future__ import annotations
 
@@ -38,7 +38,7 @@ CANVASES = {
 
 
 def formula(canvas: Canvas, x: float, y: float, offset: float) -> np.ndarray:
-    """CONTRACT.md: origin + letter_height·((x + offset)·u + y·v), v = normal × u (computed here, not by fibo_qp)."""
+    """docs/canvas.md: origin + letter_height·((x + offset)·u + y·v), v = normal × u (computed here, not by fibo_qp)."""
     v = np.cross(canvas.normal, canvas.u)
     return canvas.origin + canvas.letter_height * ((x + offset) * canvas.u + y * v)
 

@@ -1,4 +1,4 @@
-"""Pictures and video of a run, from a synthetic trace.csv + strokes.json written per CONTRACT.md.
+"""Pictures and video of a run, from a synthetic trace.csv + strokes.json written per docs/outputs.md.
 
 The synthetic run draws a straight line and a half circle on the default canvas. The pen reference p_ref moves at
 constant speed (travel and lowering at the lift height, then along each stroke); the measured pen p lags it by two
@@ -45,7 +45,7 @@ def _dense(points: np.ndarray, step: float) -> np.ndarray:
 
 
 def glyph_strokes(glyphs: list[tuple[str, float, list[np.ndarray]]], canvas: dict) -> list[dict]:
-    """World strokes of glyphs laid out per CONTRACT.md: [(letter, advance, [stroke (k, 2) in glyph units])]."""
+    """World strokes of glyphs laid out per docs/canvas.md: [(letter, advance, [stroke (k, 2) in glyph units])]."""
     origin, u, n = (np.asarray(canvas[k], dtype=float) for k in ("origin", "u", "normal"))
     v, h = np.cross(n, u), canvas["letter_height"]
     out, offset = [], 0.0

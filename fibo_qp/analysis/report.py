@@ -6,7 +6,7 @@ Definitions (all from ``trace.csv`` and ``strokes.json``, so that anyone can rec
   the intended stroke (the polyline through its points, ≤ 1 mm apart) of that letter and stroke index;
 - **off-plane** [mm]: at each pen-down tick, |n·(p − origin)|, the distance of the pen tip from the plane;
 - **travel clearance** [mm]: the least height of the pen above the plane over the ticks that are neither drawing
-  nor lowering/raising (``TRAVEL``, ``HOME``, ``IDLE``, ``DONE``): the contract asks for at least ``lift``;
+  nor lowering/raising (``TRAVEL``, ``HOME``, ``IDLE``, ``DONE``): docs/canvas.md asks for at least ``lift``;
 - per joint: the peak measured |q̇| against the velocity limit, and the share of ticks at the limit (the command
   within 0.1 % of it).
 
@@ -99,7 +99,7 @@ def build_report(
     lengthened: list[dict[str, Any]],
     limits: ReportLimits,
 ) -> dict[str, Any]:
-    """The ``report.json`` content (CONTRACT.md keys plus the timing breakdown and the violations found)."""
+    """The ``report.json`` content (the keys of docs/outputs.md, with the timing breakdown and the violations found)."""
     duration = float(trace.t[-1] - trace.t[0]) if len(trace.t) else 0.0
     err = path_errors(trace, strokes, canvas)
     down = trace.state == "DRAW"

@@ -2,8 +2,9 @@
 
 In the lab, two instances of one node run: a ``forward`` server maps ``/joint_states`` to the pen's task state (for
 the proximity detector), an ``inverse`` server maps the generator's ``/reference/task_states`` to the tracker's
-``/reference/joint_states``. Here the same: :meth:`KinematicsServer.map` takes the message its mode consumes and
-returns the one it publishes.
+``/reference/joint_states``. Here the same: :meth:`KinematicsServer.map_forward` (forward mode) and
+:meth:`KinematicsServer.map_inverse` (inverse mode) take the message their mode consumes and return the one it
+publishes.
 
 Inverse backends:
 

@@ -29,8 +29,7 @@ from fibo_qp.timing.linear import JointPathSamples, TimingSettings, path_grid, s
 from fibo_qp.trajectory.moves import LinearMove, PathLike, TrajectoryError
 
 KINDS = ("travel", "lower", "draw", "raise", "home")
-"""Clearance [m] a draw move keeps from its own end point until it gets there: well above the proximity tolerance
-ε (0.1 mm) plus the path error budget (0.3 mm)."""
+"""The kinds of move, in the order a stroke's moves come; ``home`` ends the plan (docs/via-points.md)."""
 
 
 @dataclass

@@ -37,7 +37,7 @@ from fibo_qp.text.layout import LETTERS_DIR, WorldStroke, layout, load_glyphs, s
 from fibo_qp.timing.linear import TimingSettings
 
 STROKE_SPACING = 2e-4
-"""Spacing [m] of the points of ``strokes.json`` (the contract allows up to 1 mm): the chord of an arc then strays
+"""Spacing [m] of the points of ``strokes.json`` (docs/outputs.md allows up to 1 mm): the chord of an arc then strays
 from it by at most spacing²/(8·radius), 0.25 µm on a 20 mm radius, so path errors measured against these points
 are the pen's, not the polyline's (at 1 mm spacing the chords alone would add up to 6 µm)."""
 
@@ -66,7 +66,7 @@ class Job:
     ik_name: str
 
     def strokes_doc(self) -> dict[str, Any]:
-        """The ``strokes.json`` content (CONTRACT.md)."""
+        """The ``strokes.json`` content (docs/outputs.md)."""
         r = self.robot
         return {
             "text": self.text,

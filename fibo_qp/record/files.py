@@ -1,4 +1,4 @@
-"""Read the outputs of ``fibo-qp draw`` back: ``trace.csv`` and ``strokes.json`` (formats in CONTRACT.md).
+"""Read the outputs of ``fibo-qp draw`` back: ``trace.csv`` and ``strokes.json`` (formats in docs/outputs.md).
 
 The pictures and the video are built from these files after the run, so nothing here imports MuJoCo::
 
@@ -20,7 +20,7 @@ import numpy as np
 from fibo_qp.canvas import Canvas
 from fibo_qp.errors import ConfigError, FiboQPError
 
-INK_DISTANCE = 0.001  # the pen leaves ink within this distance of the plane [m] (CONTRACT.md)
+INK_DISTANCE = 0.001  # the pen leaves ink within this distance of the plane [m] (docs/canvas.md)
 
 _JOINT_GROUPS = ("q", "dq", "dq_cmd", "q_ref", "dq_ref")
 _HEAD = ("t", "state", "letter", "stroke", "pen_down")
@@ -28,7 +28,7 @@ _TAIL = ("px", "py", "pz", "px_ref", "py_ref", "pz_ref")
 
 
 class TraceFormatError(FiboQPError):
-    """A ``trace.csv`` or ``strokes.json`` does not follow CONTRACT.md."""
+    """A ``trace.csv`` or ``strokes.json`` does not follow docs/outputs.md."""
 
 
 @dataclass
@@ -146,7 +146,7 @@ def read_trace(path: str | Path) -> Trace:
     """Read a ``trace.csv``.
 
     Raises:
-        TraceFormatError: The header does not have the contract's columns, or a value is not a number.
+        TraceFormatError: The header does not have the columns of docs/outputs.md, or a value is not a number.
     """
     path = Path(path)
     with path.open(newline="") as f:
@@ -214,4 +214,4 @@ def read_strokes(path: str | Path) -> Strokes:
         )
     except (KeyError, TypeError, ValueError, IndexError) as exc:
         kind = "missing key" if isinstance(exc, KeyError) else "bad value"
-        raise TraceFormatError(f"{path}: {kind}: {exc} (format: CONTRACT.md, strokes.json)") from None
+        raise TraceFormatError(f"{path}: {kind}: {exc} (format: docs/outputs.md, strokes.json)") from None

@@ -1,4 +1,4 @@
-"""Recording the trace during a run, and writing it as ``trace.csv`` (columns in CONTRACT.md).
+"""Recording the trace during a run, and writing it as ``trace.csv`` (columns in docs/outputs.md).
 
 :class:`TraceRecorder` preallocates its arrays and fills one row per control tick; :meth:`TraceRecorder.finish`
 gives the :class:`~fibo_qp.record.files.Trace` that the report and the pictures read (the same object

@@ -1,1 +1,1 @@
-"""The lab's scheduling: glyphs and their layout, the plan of moves, proximity detection and the scheduler."""
+"""The lab's scheduling: the proximity detector and the event-driven scheduler over the plan."""

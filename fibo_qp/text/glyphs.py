@@ -1,6 +1,6 @@
 """Glyph files: the letter files of ``letters/``, their strict loader and the glyphs they describe.
 
-A letter file (``letters/<NAME>.yaml``, format in CONTRACT.md) describes one glyph in glyph units: x to the right,
+A letter file (``letters/<NAME>.yaml``, format in docs/letters.md) describes one glyph in glyph units: x to the right,
 y up, baseline at y = 0, cap height 1.0::
 
     name: B            # the character this glyph draws
@@ -33,10 +33,11 @@ import numpy as np
 import yaml
 
 from fibo_qp.canvas import format_value
+from fibo_qp.data import data_dir
 from fibo_qp.errors import LetterError
 from fibo_qp.paths.segments import Arc
 
-LETTERS_DIR = Path(__file__).resolve().parents[2] / "letters"  # the built-in glyphs
+LETTERS_DIR = data_dir("letters")  # the built-in glyphs (in the package, or the checkout's letters/)
 POINT_TOLERANCE = 1e-6  # glyph points closer than this are the same point [cap heights]
 
 Point = tuple[float, float]  # a glyph-plane point (x, y) [cap heights]
@@ -252,7 +253,7 @@ def load_glyph(path: Path | str) -> Glyph:
     """Read and check one letter file.
 
     Args:
-        path: A ``<NAME>.yaml`` file in the format of CONTRACT.md.
+        path: A ``<NAME>.yaml`` file in the format of docs/letters.md.
 
     Returns:
         The glyph, its points in cap heights.

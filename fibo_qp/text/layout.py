@@ -1,6 +1,6 @@
 """The layout of text onto the canvas: the world strokes that draw it, from the glyphs of its characters.
 
-:func:`layout` places text on a :class:`~fibo_qp.canvas.Canvas` by the contract's formula: with v = normal × u,
+:func:`layout` places text on a :class:`~fibo_qp.canvas.Canvas` by the formula of docs/canvas.md: with v = normal × u,
 glyph i's point (x, y) lands at ``origin + letter_height·((x + offset_i)·u + y·v)``, where
 ``offset_i = Σ_{j<i} (advance_j + letter_spacing)``. The glyphs come from the letter files, read and checked by
 :mod:`fibo_qp.text.glyphs`; its public names are re-exported here.

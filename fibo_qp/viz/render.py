@@ -5,7 +5,7 @@
 - :func:`render_plots` writes ``plots.png``: joint velocities against their limits, joint and pen tracking errors,
   and the scheduler's state, over time.
 
-Ink is what CONTRACT.md calls ink: every tick at which the pen tip is within 1 mm of the plane. The path error of an
+Ink is what docs/canvas.md calls ink: every tick at which the pen tip is within 1 mm of the plane. The path error of an
 ink mark is its distance, in the plane, to the nearest point of the intended strokes (the polylines through the
 points of ``strokes.json``). Figures are drawn on matplotlib's Agg canvas without pyplot, so no display is needed.
 """
