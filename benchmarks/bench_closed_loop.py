@@ -176,28 +176,21 @@ def table(res: dict[str, Any]) -> str:
 
 
 def _pieces() -> dict[str, tuple[Any, str]]:
-    """The parts of a control tick that :func:`breakdown` times: name → (owner, attribute)."""
-    from fibo_qp.control.tracker import Tracker
-    from fibo_qp.ik.qp_ik import QPInverseKinematics
-    from fibo_qp.kinematics.forward import ForwardKinematics
-    from fibo_qp.kinematics.server import AnalyticBackend
-    from fibo_qp.record.recorder import TraceRecorder
-    from fibo_qp.scheduling.proximity import ProximityDetector
-    from fibo_qp.sim.loop import Simulation, mujoco
-    from fibo_qp.trajectory.moves import LinearMove
+    """The parts of a control tick that :func:`breakdown` times: name → (owner, attribute).
+
+    They are the loop's own stages (:class:`~fibo_qp.sim.loop.Simulation`: one method per stage of a tick).
+    """
+    from fibo_qp.sim.loop import Simulation
 
     return {
-        "mj_step1 (sensors)": (mujoco, "mj_step1"),
-        "joint_state (sensor read)": (Simulation, "joint_state"),
-        "forward kinematics (pen)": (ForwardKinematics, "position"),
-        "proximity check": (ProximityDetector, "check"),
-        "generator (reference)": (LinearMove, "reference"),
-        "IK step (qp)": (QPInverseKinematics, "step"),
-        "IK step (analytic)": (AnalyticBackend, "step"),
-        "tracker command": (Tracker, "command"),
-        "trace row": (TraceRecorder, "append"),
-        "mj_step2 (1st substep)": (mujoco, "mj_step2"),
-        "mj_step (other substeps)": (mujoco, "mj_step"),
+        "sense (sensors, forward kinematics)": (Simulation, "sense"),
+        "detect (proximity, scheduler)": (Simulation, "detect"),
+        "generate (reference)": (Simulation, "generate"),
+        "solve_ik": (Simulation, "solve_ik"),
+        "track (tracker)": (Simulation, "track"),
+        "actuate": (Simulation, "actuate"),
+        "record (trace row)": (Simulation, "record"),
+        "physics (substeps)": (Simulation, "physics"),
     }
 
 
@@ -228,12 +221,12 @@ def breakdown(text: str = "FIBO", backend: str = "qp") -> dict[str, Any]:
     def noop() -> None:
         return None
 
-    probe, n_probe = wrap("trace row", noop), 100_000  # the cost of a timer around nothing
+    probe, n_probe = wrap("record (trace row)", noop), 100_000  # the cost of a timer around nothing
     t0 = clock()
     for _ in range(n_probe):
         probe()
     timer_ns = (clock() - t0) / n_probe
-    total["trace row"] = calls["trace row"] = 0
+    total["record (trace row)"] = calls["record (trace row)"] = 0
     originals = {name: getattr(owner, attr) for name, (owner, attr) in _pieces().items()}
     try:
         for name, (owner, attr) in _pieces().items():
@@ -278,7 +271,7 @@ def breakdown_table(res: dict[str, dict[str, Any]]) -> str:
 
 
 def profile(text: str = "FIBO", backend: str = "qp", top: int = 25) -> str:
-    """cProfile of one simulated drawing (``drawing.run`` only): the ``top`` functions by internal time."""
+    """cProfile of one simulated drawing (``sim.runner.simulate`` only): the ``top`` functions by internal time."""
     job = dataclasses.replace(prepare(text), ik_name=backend)
     profiler = cProfile.Profile()
     profiler.enable()

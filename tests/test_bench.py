@@ -48,7 +48,7 @@ def test_contract_keys(result: dict[str, Any]) -> None:
     assert set(result["real_time_factor"]) == {"qp", "analytic"}
     assert set(result["goals"]) == set(bench.GOALS)
     for backend in ("qp", "analytic"):
-        assert f"IK step ({backend})" in result["tick_breakdown_us"][backend]["pieces"]
+        assert "solve_ik" in result["tick_breakdown_us"][backend]["pieces"]
 
 
 def test_figures_finite_and_positive(result: dict[str, Any]) -> None:

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
@@ -28,68 +27,13 @@ from fibo_qp.kinematics.forward import ForwardKinematics
 from fibo_qp.kinematics.server import InverseBackend
 from fibo_qp.messages import JointState, JointTrajectoryPoint, TaskState
 from fibo_qp.record.recorder import TraceRecorder
-from fibo_qp.record.trace import Trace
 from fibo_qp.robot import Robot
 from fibo_qp.scheduling.proximity import ProximityDetector
 from fibo_qp.scheduling.scheduler import Scheduler, SchedulerOutput, State
+from fibo_qp.sim.result import SimResult
 from fibo_qp.sim.scene import place_canvas
+from fibo_qp.sim.settings import SimSettings
 from fibo_qp.trajectory.move import Move
-
-
-@dataclass
-class SimSettings:
-    """Rates of the loop.
-
-    Attributes:
-        control_rate: Control ticks per second [Hz].
-        physics_rate: Physics steps per second [Hz], a whole multiple of ``control_rate``.
-        timeout: Extra time after a move's duration before its via point counts as missed [s].
-    """
-
-    control_rate: float = 500.0
-    physics_rate: float = 2000.0
-    timeout: float = 1.0
-
-    @property
-    def dt(self) -> float:
-        """Control period [s]."""
-        return 1.0 / self.control_rate
-
-    @property
-    def substeps(self) -> int:
-        """Physics steps per control tick."""
-        return round(self.physics_rate / self.control_rate)
-
-
-@dataclass
-class SimResult:
-    """What a run produced.
-
-    Attributes:
-        trace: One row per control tick.
-        final_state: The scheduler's state at the end (DONE or FAULT).
-        fault_reason: Why it faulted ("" when it did not).
-        wall_time: Wall-clock time of the loop [s].
-        ik_step_s: Wall-clock time of each IK step [s].
-        clipped_ticks: Per joint, ticks whose command the tracker clipped to the velocity limit.
-        move_times: Per move: (index, kind, letter, stroke, start time, end time) [s].
-        ik_limited_steps: IK steps on which the QP's joint velocity bound, and its range bound, was active
-            (zeros for the analytic backend, which has no bounds).
-    """
-
-    trace: Trace
-    final_state: State
-    fault_reason: str
-    wall_time: float
-    ik_step_s: np.ndarray
-    clipped_ticks: np.ndarray
-    move_times: list[tuple[int, str, str, int, float, float]] = field(default_factory=list)
-    ik_limited_steps: dict[str, int] = field(default_factory=dict)
-
-    @property
-    def duration(self) -> float:
-        """Simulated time [s]."""
-        return float(self.trace.t[-1]) if len(self.trace.t) else 0.0
 
 
 class Simulation:
@@ -345,3 +289,6 @@ class Simulation:
                 "range": int(getattr(self.ik, "range_limited_steps", 0)),
             },
         )
+
+
+__all__ = ["SimResult", "SimSettings", "Simulation"]
