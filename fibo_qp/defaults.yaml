@@ -52,7 +52,7 @@ report:
   clearance_tolerance_mm: 0.2  # how far below `lift` the pen may dip while travelling [mm]
   max_pen_axis_error_deg: 2.0  # pen-down angle budget between the pen axis and the canvas normal [deg] (when ik.axis_cost > 0)
 
-faults:                    # injected faults, to test robustness (all off by default; fibo_qp/faults.py)
+faults:                    # injected faults, to test robustness (all off by default; fibo_qp/control/faults.py)
   push_force: [0.0, 0.0, 0.0]  # external force on the pen's link during the push [N, world]
   push_start: 0.0          # when the push starts [s]
   push_duration: 0.0       # how long it lasts [s] (0: no push)
