@@ -38,7 +38,7 @@ def _dense(points: np.ndarray, step: float) -> np.ndarray:
 
 
 def glyph_strokes(glyphs: list[tuple[str, float, list[np.ndarray]]], canvas: dict) -> list[dict]:
-    """World strokes of glyphs laid out per CONTRACT.md: [(letter, advance, [stroke (k, 2) in glyph units])]."""
+    """World strokes of glyphs laid out per docs/canvas.md: [(letter, advance, [stroke (k, 2) in glyph units])]."""
     origin, u, n = (np.asarray(canvas[k], dtype=float) for k in ("origin", "u", "normal"))
     v, h = np.cross(n, u), canvas["letter_height"]
     out, offset = [], 0.0
