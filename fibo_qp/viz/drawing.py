@@ -160,7 +160,10 @@ def drawing_figure(trace: Trace, strokes: Strokes, report: Mapping[str, Any] | N
         cax.text(2.6, budget, "budget", transform=cax.get_yaxis_transform(), va="center", fontsize=8)
         cbar.set_label("path error [mm]", labelpad=30)
     else:
-        cbar.set_label(f"path error [mm] (budget {budget:g} mm, above the scale)")
+        cbar.set_label("path error [mm]")
+        cax.text(
+            0.5, 1.02, f"budget\n{budget:g} mm\nabove", transform=cax.transAxes, ha="center", va="bottom", fontsize=7
+        )
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])
     ax.set_xlabel("along u, the writing direction [mm]", labelpad=2)
