@@ -51,6 +51,7 @@ def build_parser() -> argparse.ArgumentParser:
             "--video-speed", type=float, default=1.0, metavar="X", help="video plays X times real speed (default 1)"
         )
         p.add_argument("--viewer", action="store_true", help="replay the drawing in the interactive MuJoCo viewer")
+        p.add_argument("--bag", type=Path, metavar="DIR", help="also write the run as a ROS 2 bag (rosbag2, MCAP)")
 
     plan = sub.add_parser("plan", help="write the via points that 'fibo-qp draw TEXT' would execute")
     plan.add_argument("text", metavar="TEXT", help="the text to plan, e.g. FIBO")
@@ -153,16 +154,27 @@ def cmd_draw(args: argparse.Namespace) -> int:
         from fibo_qp.viz.gl import choose_gl_backend
 
         choose_gl_backend()
+    if args.bag is not None:
+        from fibo_qp.record.bag import check_bag_target
+
+        check_bag_target(args.bag)
     if args.command == "run":
+        from fibo_qp.planning.labjob import prepare_file
+
         if not args.plan.is_file():
             return _fail(f"{args.plan}: no such via-point file")
-        job = drawing.prepare_plan(args.plan, args.config, overrides)
+        job = prepare_file(args.plan, args.config, overrides)
     else:
         job = drawing.prepare(args.text, args.config, args.letters, overrides)
     with Progress(total=sum(m.duration for m in job.moves), label=f"drawing {job.text!r}") as bar:
         result = drawing.run(job, progress=bar.update)
     strokes_doc = job.strokes_doc()
     report = drawing.report_for(job, result, strokes_doc)
+    lab_notes: list[str] = []
+    if args.command == "run":
+        from fibo_qp.analysis.labreport import add_lab_report
+
+        lab_notes = add_lab_report(job, result, report)
 
     def pictures(folder: Path) -> None:
         from fibo_qp.record.files import read_strokes
@@ -176,7 +188,25 @@ def cmd_draw(args: argparse.Namespace) -> int:
 
             render_video(job.robot, result.trace, strokes, folder / "video.mp4", speed=args.video_speed)
 
-    drawing.write_outputs(args.out, job, result, report, strokes_doc, extra=pictures)
+    bag_tmp = None
+    if args.bag is not None:
+        from fibo_qp.record.bag import write_bag
+
+        bag_tmp = write_bag(args.bag, job, result, strokes_doc)
+    try:
+        drawing.write_outputs(args.out, job, result, report, strokes_doc, extra=pictures)
+    except BaseException:
+        if bag_tmp is not None:
+            from fibo_qp.record.bag import discard_bag
+
+            discard_bag(bag_tmp)
+        raise
+    if bag_tmp is not None:
+        from fibo_qp.record.bag import move_bag_into_place
+
+        move_bag_into_place(bag_tmp, args.bag)
+    for note in lab_notes:
+        print(note)
     print_report(report, args.out)
     if args.viewer:
         from fibo_qp.viz.viewer import replay

@@ -87,6 +87,7 @@ SPEC: dict[str, Key] = {
     "report.velocity_tolerance": Key("float", "positive"),
     "report.clearance_tolerance_mm": Key("float", "nonnegative"),
     "report.max_pen_axis_error_deg": Key("float", "positive"),
+    "run.offset": Key("vec3"),
     "faults.push_force": Key("vec3"),
     "faults.push_start": Key("float", "nonnegative"),
     "faults.push_duration": Key("float", "nonnegative"),

@@ -52,6 +52,9 @@ report:
   clearance_tolerance_mm: 0.2  # how far below `lift` the pen may dip while travelling [mm]
   max_pen_axis_error_deg: 2.0  # pen-down angle budget between the pen axis and the canvas normal [deg] (when ik.axis_cost > 0)
 
+run:                       # fibo-qp run of the lab's via-point files (docs/via-points.md)
+  offset: [0.0, 0.0, 0.0]  # added to every point of the file [m, world], to place it in this robot's workspace
+
 faults:                    # injected faults, to test robustness (all off by default; fibo_qp/faults.py)
   push_force: [0.0, 0.0, 0.0]  # external force on the pen's link during the push [N, world]
   push_start: 0.0          # when the push starts [s]

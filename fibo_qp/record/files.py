@@ -49,6 +49,8 @@ class Trace:
         p: Measured pen-tip position [m, world], shape (T, 3).
         p_ref: The generator's pen reference [m, world], shape (T, 3).
         joint_names: The n joint names, in column order.
+        effort: Measured actuator forces [N·m], shape (T, n), when the trace comes from a run (the ROS 2 bag's
+            ``/joint_states`` carries them); not a ``trace.csv`` column, so None for a trace read from the file.
     """
 
     t: np.ndarray
@@ -64,6 +66,7 @@ class Trace:
     p: np.ndarray
     p_ref: np.ndarray
     joint_names: list[str]
+    effort: np.ndarray | None = None
 
     @classmethod
     def from_columns(cls, num: np.ndarray, state: list[str], letter: list[str], joint_names: list[str]) -> Trace:

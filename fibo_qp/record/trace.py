@@ -36,6 +36,7 @@ class TraceRecorder:
         n = len(joint_names)
         cap = max(16, int(capacity))
         self._num = np.zeros((cap, 1 + 2 + 5 * n + 6))  # t, stroke, pen_down, joint groups, p, p_ref
+        self._effort = np.zeros((cap, n))  # measured actuator forces [N·m]: not a trace.csv column (see Trace)
         self._state: list[str] = []
         self._letter: list[str] = []
         self._n = n
@@ -58,10 +59,14 @@ class TraceRecorder:
         dq_ref: np.ndarray,
         p: np.ndarray,
         p_ref: np.ndarray,
+        effort: np.ndarray | None = None,
     ) -> None:
-        """Add one tick's row (arrays are copied)."""
+        """Add one tick's row (arrays are copied); ``effort`` [N·m] is kept beside the columns (None: zeros)."""
         if self._rows == len(self._num):
             self._num = np.concatenate([self._num, np.zeros_like(self._num)])
+            self._effort = np.concatenate([self._effort, np.zeros_like(self._effort)])
+        if effort is not None:
+            self._effort[self._rows] = effort
         n = self._n
         row = self._num[self._rows]
         row[0], row[1], row[2] = t, stroke, pen_down
@@ -78,7 +83,9 @@ class TraceRecorder:
 
     def finish(self) -> Trace:
         """The recorded rows as a :class:`~fibo_qp.record.files.Trace`."""
-        return Trace.from_columns(self._num[: self._rows], self._state, self._letter, self.joint_names)
+        trace = Trace.from_columns(self._num[: self._rows], self._state, self._letter, self.joint_names)
+        trace.effort = self._effort[: self._rows].copy()
+        return trace
 
 
 def write_trace_csv(trace: Trace, path: Path) -> None:

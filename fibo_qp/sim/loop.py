@@ -224,8 +224,8 @@ class Simulation:
                 move = None
             if out.via_points is not None:
                 move, move_index, t_move = out.via_points.move, out.via_points.index, t
-                turn = move.mode == "turn"  # the pen stays put: reached is a joint-space matter
-                self.proximity.set_target(move.end, move.q_end, joint=turn)
+                joint = move.mode != "linear"  # a turn, a joint-space move: reached is a joint-space matter
+                self.proximity.set_target(move.end, move.q_end, joint=joint)
             if out.enable is True:
                 self.tracker.enable()
             elif out.enable is False:
@@ -249,7 +249,11 @@ class Simulation:
                     apply(scheduler.on_reached(), t)
                 elif t - t_move > move.duration + s.timeout:
                     apply(scheduler.on_timeout(t - t_move), t)
-            if move is not None:
+            if move is not None and move.mode == "joint":  # joint space: the generator gives q_r itself
+                point = move.motion.reference(t - t_move)
+                ref = TaskState(p=self.fk.position(point.q), dp=np.zeros(3))
+                self.ik.reset(point.q)  # the next task-space move starts from where this one ends
+            elif move is not None:
                 tau = t - t_move
                 # The reference at t was computed last tick as that tick's look-ahead, unless the move changed.
                 ref = ref_next if (move is cached_move and tau == cached_tau) else move.motion.reference(tau)
@@ -292,6 +296,7 @@ class Simulation:
                 point.dq,
                 d.site_xpos[self.robot.pen_site_id],  # the true pen tip (equals p unless the sensors are noisy)
                 ref.p,
+                effort=js.effort,
             )
             if ending:
                 break
