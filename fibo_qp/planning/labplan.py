@@ -201,8 +201,8 @@ def plan_lab(
     motion = time_joint(robot.q_home, q_pts[0], robot, timing)
     plan = LabPlan([TimedJointMove(approach, motion, robot.q_home.copy(), q_pts[0])], [0], skipped)
     plan.stretched_start, plan.reach = stretched, ik.reach
-    where = "the stretched zero pose, a singular configuration" if stretched else "from its home"
-    plan.joint_space.append({"move": 0, "reason": f"the approach to point 1 ({where}), from home"})
+    where = " (the stretched zero pose, a singular configuration)" if stretched else ""
+    plan.joint_space.append({"move": 0, "reason": f"the arm starts at its home; from there to point 1{where}"})
     q_prev = q_pts[0]
     for i, (kind, stroke) in zip(keep, labels, strict=True):
         move = Move(kind, Line(pts[i], pts[i + 1]), "", stroke)

@@ -2,7 +2,7 @@
 
 The messages are CDR-encoded by ``rosbags`` (its ROS 2 Humble type store; the MCAP file carries each type's
 ``ros2msg`` schema), so that ``ros2 bag play DIR`` replays the run and Foxglove opens it. Topics (the lab's names,
-``docs/outputs.md``), one message per control tick unless said, stamped and logged at the tick's time ``t``:
+``docs/ros2-bag.md``), one message per control tick unless said, stamped and logged at the tick's time ``t``:
 
 | topic | type | values (``trace.csv`` columns) |
 |---|---|---|
@@ -126,15 +126,18 @@ class _Messages:
             out.append(stamped(header=self.header(t, parent), child_frame_id=child, transform=tr))
         return self.T["tf2_msgs/msg/TFMessage"](transforms=out)
 
-    def ink(self, t: float, p: np.ndarray, strips: list[tuple[int, int]], upto: int) -> Any:
-        """The marks made up to tick ``upto`` (included), one LINE_STRIP each (marks of one point left out)."""
+    def ink(self, t: float, p: np.ndarray, strips: list[np.ndarray], upto: int) -> Any:
+        """The marks made up to tick ``upto`` (the mark being drawn up to the pen's point there), one LINE_STRIP each
+        (marks of one point left out)."""
         T, g = self.T, "geometry_msgs/msg/"
         markers = []
-        for k, (a, b) in enumerate(strips):
-            stop = min(b, upto + 1)
-            if stop - a < 2:
+        for k, ticks in enumerate(strips):
+            sel = ticks[ticks <= upto]
+            if len(sel) and ticks[-1] > upto and sel[-1] != upto:
+                sel = np.append(sel, upto)  # the mark being drawn, up to the pen
+            if len(sel) < 2:
                 continue
-            points = [T[g + "Point"](x=float(x), y=float(y), z=float(z)) for x, y, z in p[a:stop]]
+            points = [T[g + "Point"](x=float(x), y=float(y), z=float(z)) for x, y, z in p[sel]]
             marker = T["visualization_msgs/msg/Marker"](
                 header=self.header(t, FRAME),
                 ns="ink",

@@ -3,7 +3,7 @@
 - :class:`BodyFrames`: every body of the arm as a transform from its parent body (the root from ``world``), plus the
   pen tip (``pen_tip``, from the body that carries it), by MuJoCo forward kinematics at the trace's measured q;
 - :func:`ink_strips`: the pen's path where it leaves ink (within 1 mm of the plane, as ``drawing.png`` draws it),
-  as index ranges of the trace, one per continuous mark.
+  as the trace's ticks of each continuous mark, at least :data:`INK_SPACING` apart.
 """
 
 from __future__ import annotations
@@ -63,6 +63,20 @@ class BodyFrames:
         return pos, quat
 
 
-def ink_strips(trace: Trace, canvas: Canvas) -> list[tuple[int, int]]:
-    """The [start, stop) tick ranges of the trace where the pen leaves ink, in order."""
-    return runs(ink_mask(trace, canvas))
+INK_SPACING = 5e-4
+"""Least distance [m] between two points of an ink mark kept in the bag (its ends always kept)."""
+
+
+def ink_strips(trace: Trace, canvas: Canvas, spacing: float = INK_SPACING) -> list[np.ndarray]:
+    """The ticks that draw each ink mark, in order: of the ticks where the pen leaves ink (a run of them is a mark),
+    the first, then each at least ``spacing`` [m] from the last kept, and the last."""
+    out = []
+    for a, b in runs(ink_mask(trace, canvas)):
+        keep = [a]
+        for i in range(a + 1, b):
+            if float(np.linalg.norm(trace.p[i] - trace.p[keep[-1]])) >= spacing:
+                keep.append(i)
+        if keep[-1] != b - 1:
+            keep.append(b - 1)
+        out.append(np.array(keep, dtype=int))
+    return out
