@@ -178,7 +178,8 @@ def test_point_out_of_reach(tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
 def test_point_out_of_reach_ur5e(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     cfg = "robot: ur5e\nrun:\n  offset: [0.3, 0.1, -0.1]\n"
     err = _run_error(tmp_path, UR5E_WALL.replace("[0.17, -0.07, 0.38]", "[1.2, -0.07, 0.38]"), capsys, cfg)
-    assert "point 7 [1.5, 0.03, 0.28] m" in err and "out of reach: off by" in err and "reaches" in err and "run.offset" in err
+    assert "point 7 [1.5, 0.03, 0.28] m" in err and "out of reach: off by" in err
+    assert "the arm reaches 0.846 m from its shoulder" in err and "run.offset" in err
 
 
 def test_drawn_move_onto_the_stretched_pose(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
