@@ -157,7 +157,7 @@ def cmd_draw(args: argparse.Namespace) -> int:
     if args.bag is not None:
         from fibo_qp.record.bag import check_bag_target
 
-        check_bag_target(args.bag)
+        check_bag_target(args.bag, args.out)
     if args.command == "run":
         from fibo_qp.planning.labjob import prepare_file
 

@@ -197,3 +197,9 @@ def test_bag_into_a_folder_that_is_not_a_bag(tmp_path: Path, capsys: pytest.Capt
     err = capsys.readouterr().err
     assert err.startswith("fibo-qp: error: --bag ") and "not a rosbag2 bag" in err
     assert not (tmp_path / "out").exists() and [f.name for f in folder.iterdir()] == ["keep.txt"]
+
+
+def test_bag_must_not_hold_the_outputs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "run"
+    assert main(["draw", "I", "--out", str(out / "out"), "--bag", str(out)]) == 2
+    assert "holds the --out folder" in capsys.readouterr().err and not out.exists()

@@ -119,6 +119,11 @@ def add_lab_report(job: Any, result: SimResult, report: dict[str, Any]) -> list[
         f"lab via-point file ({lab.style}): {len(lab.points)} points, {len(lab.points) - 1} moves; "
         f"{len(plan.skipped)} zero-length move(s) skipped{f' (moves {skipped})' if skipped else ''}"
     ]
+    if not lab.pen_down.any():
+        notes.append(
+            "no move of the file is drawn: no two consecutive points lie on the canvas plane (within 1 mm); give the "
+            "plane in --config (canvas.origin, canvas.normal) or move the file onto it (run.offset)"
+        )
     for js in plan.joint_space:
         what = "the approach" if js["move"] == 0 else f"move {js['move']}"
         notes.append(f"{what} followed in joint space: {js['reason']}")

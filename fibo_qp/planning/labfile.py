@@ -153,8 +153,8 @@ def _plane_canvas(origin: np.ndarray, normal: np.ndarray, config: Canvas) -> Can
     u = u / float(np.linalg.norm(u))
     return Canvas(
         origin=origin,
-        u=u,
-        normal=normal,
+        u=u + 0.0,  # no negative zeros in the report
+        normal=normal + 0.0,
         letter_height=config.letter_height,
         letter_spacing=config.letter_spacing,
         lift=config.lift,

@@ -1,8 +1,9 @@
 """``--bag DIR``: the run as a ROS 2 bag (rosbag2 folder: ``metadata.yaml`` and one MCAP file), at simulated time.
 
 The messages are CDR-encoded by ``rosbags`` (its ROS 2 Humble type store; the MCAP file carries each type's
-``ros2msg`` schema), so that ``ros2 bag play DIR`` replays the run and Foxglove opens it. Topics (the lab's names,
-``docs/ros2-bag.md``), one message per control tick unless said, stamped and logged at the tick's time ``t``:
+``ros2msg`` schema, in zstd-compressed chunks as MCAP allows), so that ``ros2 bag play DIR`` replays the run and
+Foxglove opens it. Topics (the lab's names, ``docs/ros2-bag.md``), one message per control tick unless said,
+stamped and logged at the tick's time ``t``:
 
 | topic | type | values (``trace.csv`` columns) |
 |---|---|---|
@@ -51,12 +52,17 @@ INK_WIDTH = 0.001
 FRAME = "world"
 
 
-def check_bag_target(path: Path) -> None:
+def check_bag_target(path: Path, out_dir: Path | None = None) -> None:
     """Fail early (before simulating) when ``--bag DIR`` cannot be written.
 
     Raises:
-        ConfigError: DIR is a file, a folder that is not empty and not a rosbag2 folder, or not writable.
+        ConfigError: DIR is a file, a folder that is not empty and not a rosbag2 folder, not writable, or the
+            ``--out`` folder or one that holds it (writing the bag would replace the outputs).
     """
+    if out_dir is not None:
+        bag, out = path.resolve(), out_dir.resolve()
+        if bag == out or bag in out.parents:
+            raise ConfigError(f"--bag {path}: holds the --out folder {out_dir}; give the bag a folder of its own")
     if path.exists():
         if not path.is_dir():
             raise ConfigError(f"--bag {path}: is a file; give the path of a folder to create")
@@ -173,7 +179,7 @@ def write_bag(path: Path, job: Any, result: Any, strokes_doc: dict[str, Any] | N
 
     :func:`move_bag_into_place` then moves it to ``path`` (so that a failure leaves no half-written bag).
     """
-    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
     from rosbags.typesys import Stores, get_typestore
 
     path = Path(path).resolve()
@@ -191,7 +197,9 @@ def write_bag(path: Path, job: Any, result: Any, strokes_doc: dict[str, Any] | N
         ink_every = max(1, math.floor(rate / INK_RATE + 1e-9))
         reached = {round(t * 1e9) for t in _reached_times(result)}
         last = len(tr.t) - 1
-        with Writer(bag, version=8, storage_plugin=StoragePlugin.MCAP) as writer:
+        writer = Writer(bag, version=8, storage_plugin=StoragePlugin.MCAP)
+        writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)  # MCAP's own zstd chunks
+        with writer:
             conn = {topic: writer.add_connection(topic, kind, typestore=ts) for topic, kind in TOPICS.items()}
 
             def put(topic: str, ns: int, msg: Any) -> None:
