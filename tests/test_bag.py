@@ -13,9 +13,11 @@ import yaml
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
+from fibo_qp.analysis.ink import INK_DISTANCE
 from fibo_qp.canvas import Canvas
 from fibo_qp.cli import main
-from fibo_qp.record.files import INK_DISTANCE, Trace, read_strokes, read_trace
+from fibo_qp.record.trace import Trace, read_trace
+from fibo_qp.strokes import Strokes
 
 TOPICS = {
     "/joint_states": "sensor_msgs/msg/JointState",
@@ -161,7 +163,7 @@ def _ink_mask(tr: Trace, canvas: Canvas) -> np.ndarray:
 def test_ink_markers(drawn: tuple[Path, dict[str, list[tuple[int, Any]]], int]) -> None:
     tmp, messages, _ = drawn
     tr = read_trace(tmp / "out" / "trace.csv")
-    canvas = read_strokes(tmp / "out" / "strokes.json").canvas
+    canvas = Strokes.read(tmp / "out" / "strokes.json").canvas
     ink = messages["/ink"]
     times = np.array([t for t, _ in ink]) * 1e-9
     assert np.diff(times).max() <= 0.1 + 1e-9 and times[-1] == pytest.approx(tr.t[-1], abs=1e-9)

@@ -13,7 +13,8 @@ from fibo_qp.canvas import Canvas
 from fibo_qp.cli import main
 from fibo_qp.planning.labfile import read_lab_file
 from fibo_qp.planning.labplan import _labels
-from fibo_qp.record.files import read_strokes, read_trace
+from fibo_qp.record.trace import read_trace
+from fibo_qp.strokes import Strokes
 
 SHOULDER_CANVAS = """\
 canvas:
@@ -80,7 +81,7 @@ def test_via_point_file_on_the_lab_arm(lab_run: Path) -> None:
     assert [m["move"] for m in report["low_pen_up_moves"]] == [2]
 
     trace = read_trace(lab_run / "out" / "trace.csv")
-    strokes = read_strokes(lab_run / "out" / "strokes.json")
+    strokes = Strokes.read(lab_run / "out" / "strokes.json")
     assert [(s.letter, s.stroke) for s in strokes.strokes] == [("", 0), ("", 1)]
     np.testing.assert_allclose(strokes.strokes[0].points[0], [0.20, 0.02, 0.135], atol=1e-9)
     np.testing.assert_allclose(strokes.strokes[0].points[-1], [0.23, -0.01, 0.135], atol=1e-9)  # projected
@@ -104,7 +105,7 @@ def test_pentype_file_on_the_ur5e_wall(tmp_path: Path) -> None:
     np.testing.assert_allclose(plane["normal"], [-1.0, 0.0, 0.0], atol=1e-9)  # toward the PenUp points
     assert plane["origin"][0] == pytest.approx(0.5, abs=1e-9)
     assert report["max_path_error_mm"] <= 0.3 and report["max_pen_axis_error_deg"] <= 2.0
-    strokes = read_strokes(tmp_path / "out" / "strokes.json")
+    strokes = Strokes.read(tmp_path / "out" / "strokes.json")
     assert len(strokes.strokes) == 1
     np.testing.assert_allclose(strokes.strokes[0].points[[0, -1]], [[0.5, 0.0, 0.25], [0.5, 0.03, 0.28]], atol=1e-9)
 

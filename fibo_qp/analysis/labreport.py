@@ -18,24 +18,26 @@ from typing import Any
 
 import numpy as np
 
-from fibo_qp.planning.labfile import ON_PAPER
-from fibo_qp.planning.labjob import LabJob
-from fibo_qp.sim.loop import SimResult
+from fibo_qp.canvas import Canvas
+from fibo_qp.planning.labfile import ON_PAPER, LabFile
+from fibo_qp.planning.labplan import LabPlan
+from fibo_qp.sim.result import SimResult
+from fibo_qp.trajectory.move import Move
 
 
-def _stroke_ends(job: LabJob) -> dict[int, tuple[np.ndarray, np.ndarray]]:
+def _stroke_ends(moves: list[Move]) -> dict[int, tuple[np.ndarray, np.ndarray]]:
     ends: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-    for m in job.moves:
+    for m in moves:
         if m.kind == "draw":
             first = ends.get(m.stroke, (m.start, m.end))[0]
             ends[m.stroke] = (first, m.end)
     return ends
 
 
-def _clearance(job: LabJob, result: SimResult) -> float:
+def _clearance(moves: list[Move], canvas: Canvas, result: SimResult) -> float:
     """The contract's travel clearance [m] between the first and the last drawn move (module docstring)."""
-    tr, canvas = result.trace, job.canvas
-    ends = _stroke_ends(job)
+    tr = result.trace
+    ends = _stroke_ends(moves)
     draws = [(t0, t1) for _, kind, _, _, t0, t1 in result.move_times if kind == "draw"]
     if not draws:
         return float("inf")
@@ -54,16 +56,15 @@ def _clearance(job: LabJob, result: SimResult) -> float:
     return best
 
 
-def _low_moves(job: LabJob, result: SimResult) -> list[dict[str, Any]]:
-    assert job.plan is not None
-    tr, canvas = result.trace, job.canvas
-    ends = np.array([p for pair in _stroke_ends(job).values() for p in pair]).reshape(-1, 3)
+def _low_moves(plan: LabPlan, moves: list[Move], canvas: Canvas, result: SimResult) -> list[dict[str, Any]]:
+    tr = result.trace
+    ends = np.array([p for pair in _stroke_ends(moves).values() for p in pair]).reshape(-1, 3)
     height = np.abs(np.asarray(canvas.distance(tr.p)))
     plane = canvas.to_plane(tr.p)
     ends_uv = canvas.to_plane(ends) if len(ends) else np.zeros((0, 2))
     out = []
     for index, kind, _, _, t0, t1 in result.move_times:
-        file_move = job.plan.file_move[index]
+        file_move = plan.file_move[index]
         if kind == "draw" or file_move == 0:
             continue
         sel = np.flatnonzero((tr.t >= t0) & (tr.t <= t1) & (height <= ON_PAPER))
@@ -84,47 +85,59 @@ def _low_moves(job: LabJob, result: SimResult) -> list[dict[str, Any]]:
     return out
 
 
-def add_lab_report(job: Any, result: SimResult, report: dict[str, Any]) -> list[str]:
-    """Add the lab file's figures to ``report`` (module docstring); returns the lines to print. No-op for others."""
-    if not isinstance(job, LabJob) or job.lab is None or job.plan is None:
-        return []
-    lab, plan = job.lab, job.plan
+def add_lab_report(
+    lab: LabFile,
+    plan: LabPlan,
+    moves: list[Move],
+    canvas: Canvas,
+    config: dict[str, Any],
+    result: SimResult,
+    report: dict[str, Any],
+) -> None:
+    """Add the lab file's figures to ``report``, the report's mapping (module docstring)."""
     report["lab_file"] = {
         "file": lab.source,
         "format": lab.style,
         "points": len(lab.points),
         "moves": len(lab.points) - 1,
         "offset": lab.offset.tolist(),
-        "plane": {"origin": job.canvas.origin.tolist(), "normal": job.canvas.normal.tolist()},
+        "plane": {"origin": canvas.origin.tolist(), "normal": canvas.normal.tolist()},
         "projected_mm": lab.projected_mm,
+        "drawn_moves": int(lab.pen_down.sum()),
     }
     report["skipped_moves"] = len(plan.skipped)
     report["skipped_move_indices"] = plan.skipped
     report["joint_space_moves"] = plan.joint_space
     report["stretched_start"] = plan.stretched_start
-    clearance = _clearance(job, result)
+    clearance = _clearance(moves, canvas, result)
     report["min_travel_clearance_mm"] = clearance * 1e3
     violations = [v for v in report["violations"] if not v.startswith("travel clearance")]
-    tol = job.config["report"]["clearance_tolerance_mm"]
-    if clearance * 1e3 < job.canvas.lift * 1e3 - tol:
+    tol = config["report"]["clearance_tolerance_mm"]
+    if clearance * 1e3 < canvas.lift * 1e3 - tol:
         violations.append(
             f"travel clearance {clearance * 1e3:.2f} mm between the first and the last drawn move is below lift "
-            f"{job.canvas.lift * 1e3:.2f} mm (tolerance {tol:g} mm)"
+            f"{canvas.lift * 1e3:.2f} mm (tolerance {tol:g} mm)"
         )
     report["violations"] = violations
-    report["ok"] = not violations
-    report["low_pen_up_moves"] = _low_moves(job, result)
-    skipped = ", ".join(str(i) for i in plan.skipped)
+    report["low_pen_up_moves"] = _low_moves(plan, moves, canvas, result)
+
+
+def lab_notes(report: dict[str, Any]) -> list[str]:
+    """What the terminal says about a lab file's run (nothing for other runs), from its report."""
+    lab = report.get("lab_file")
+    if lab is None:
+        return []
+    skipped = ", ".join(str(i) for i in report["skipped_move_indices"])
     notes = [
-        f"lab via-point file ({lab.style}): {len(lab.points)} points, {len(lab.points) - 1} moves; "
-        f"{len(plan.skipped)} zero-length move(s) skipped{f' (moves {skipped})' if skipped else ''}"
+        f"lab via-point file ({lab['format']}): {lab['points']} points, {lab['moves']} moves; "
+        f"{report['skipped_moves']} zero-length move(s) skipped{f' (moves {skipped})' if skipped else ''}"
     ]
-    if not lab.pen_down.any():
+    if not lab["drawn_moves"]:
         notes.append(
             "no move of the file is drawn: no two consecutive points lie on the canvas plane (within 1 mm); give the "
             "plane in --config (canvas.origin, canvas.normal) or move the file onto it (run.offset)"
         )
-    for js in plan.joint_space:
+    for js in report["joint_space_moves"]:
         what = "the approach" if js["move"] == 0 else f"move {js['move']}"
         notes.append(f"{what} followed in joint space: {js['reason']}")
     for low in report["low_pen_up_moves"]:

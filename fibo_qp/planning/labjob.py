@@ -10,10 +10,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from fibo_qp.analysis.labreport import add_lab_report
 from fibo_qp.canvas import Canvas
 from fibo_qp.planning import prepare as drawing
 from fibo_qp.planning.labfile import LabFile, is_lab_document, load_document, read_lab_file
 from fibo_qp.planning.labplan import LabPlan, PointIK, plan_lab
+from fibo_qp.planning.timed import planner, timing_settings
 from fibo_qp.planning.viafile import strokes_of
 
 
@@ -29,8 +31,15 @@ class LabJob(drawing.Job):
     lab: LabFile | None = None
     plan: LabPlan | None = None
 
+    def extend_report(self, result: Any, data: dict[str, Any]) -> None:
+        """Add the lab file's figures to the report's mapping (:mod:`fibo_qp.analysis.labreport`)."""
+        if self.lab is not None and self.plan is not None:
+            add_lab_report(self.lab, self.plan, self.moves, self.canvas, self.config, result, data)
 
-def prepare_file(path: Path, config_path: Path | None = None, overrides: dict[str, Any] | None = None) -> drawing.Job:
+
+def prepare_file(
+    path: Path, config_path: drawing.ConfigSource = None, overrides: dict[str, Any] | None = None
+) -> drawing.Job:
     """Prepare ``fibo-qp run FILE``: the lab's formats or the project's (module docstring).
 
     Raises:
@@ -47,10 +56,9 @@ def prepare_file(path: Path, config_path: Path | None = None, overrides: dict[st
 def prepare_lab(lab: LabFile, config: dict[str, Any], robot: Any) -> LabJob:
     """Plan, check and time a lab file read by :func:`~fibo_qp.planning.labfile.read_lab_file`."""
     canvas: Canvas = lab.canvas
-    planner = drawing.planner(config, robot, canvas)
-    timing, travel_speed = drawing.timing_settings(config)
-    plan = plan_lab(lab, config, robot, planner.sampler, timing, travel_speed)
-    drawn = [m.move for m in plan.moves if m.kind == "draw"]
+    timing, travel_speed = timing_settings(config)
+    plan = plan_lab(lab, config, robot, planner(config, robot, canvas), timing, travel_speed)
+    drawn = [m.move for m in plan.moves if m.kind == "draw"]  # type: ignore[attr-defined]
     return LabJob(
         Path(lab.source).stem,
         config,

@@ -2,9 +2,10 @@
 
 - Each move of the file is a straight line in task space, timed from the joint limits (not the lab's fixed T).
   Moves shorter than :data:`ZERO_LENGTH` (a repeated point) are skipped and counted.
-- The arm starts at its home; the file's first point is reached from there in joint space (the lab's files start at
-  the arm's zero pose, fully stretched: a singular configuration that a task-space line cannot leave or reach at a
-  finite joint speed).
+- The arm starts at its home (an arm that holds its pen along the normal first turns it there, as for ``draw``)
+  and goes to the file's first point (the approach, move 0): along a line when it can, else in joint space. The
+  lab's files start at the arm's zero pose, fully stretched: a singular configuration, which a task-space line cannot
+  reach or leave at a finite joint speed (:mod:`fibo_qp.planning.jointpath`).
 - A pen-up move that cannot be followed as a line (it starts or ends at a singular configuration, or leaves the
   workspace on its way) is followed in joint space between its ends, and listed; a drawn move that cannot is an error.
 - Labels (the trace's ``state``, ``letter``, ``stroke``): consecutive drawn moves are one stroke, numbered from 0 in
@@ -15,6 +16,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -25,11 +27,13 @@ from fibo_qp.canvas import Canvas
 from fibo_qp.errors import ModelError, ReachabilityError
 from fibo_qp.kinematics.analytic import AnalyticKinematics
 from fibo_qp.paths.segments import Line
+from fibo_qp.planning.jointpath import plan_joint_path
 from fibo_qp.planning.labfile import LabFile
-from fibo_qp.planning.plan import Move, time_plan
+from fibo_qp.planning.plan import MoveSpec, time_plan
+from fibo_qp.planning.timed import Planner
 from fibo_qp.robot import Robot
-from fibo_qp.timing.linear import TimingSettings, time_joint
-from fibo_qp.trajectory.moves import JointMove
+from fibo_qp.timing.settings import TimingSettings
+from fibo_qp.trajectory.move import Move
 
 ZERO_LENGTH = 1e-6
 """A move shorter than this [m] (a repeated point) is skipped."""
@@ -38,44 +42,21 @@ EDGE = 1e-6
 
 
 @dataclass
-class TimedJointMove:
-    """A move followed in joint space: q_r = (1 − α)·q_i + α·q_f; the pen goes from ``start`` to ``end``.
-
-    Attributes:
-        move: The move (its kind, labels, and the file's line between the two points [m, world]).
-        motion: The joint-space generator (:class:`~fibo_qp.trajectory.moves.JointMove`).
-        q_start, q_end: The configurations at both ends [rad]; the proximity detector checks ``q_end``.
-    """
-
-    move: Move
-    motion: JointMove
-    q_start: np.ndarray
-    q_end: np.ndarray
-    mode = "joint"
-
-    kind = property(lambda self: self.move.kind)
-    letter = property(lambda self: self.move.letter)
-    stroke = property(lambda self: self.move.stroke)
-    pen_down = property(lambda self: self.move.pen_down)
-    start = property(lambda self: self.move.start)
-    end = property(lambda self: self.move.end)
-    duration = property(lambda self: self.motion.duration)
-
-
-@dataclass
 class LabPlan:
     """What planning a lab file found, for the report.
 
     Attributes:
-        moves: The timed moves: the approach, then the file's moves that are not skipped.
-        file_move: For each of ``moves``, the 1-based index of the file's move (point i to i + 1), 0 for the approach.
+        moves: The timed moves: the turn at home (an arm that holds its pen axis), the approach, then the file's
+            moves that are not skipped.
+        file_move: For each of ``moves``, the 1-based index of the file's move (point i to i + 1); 0 for the turn
+            and the approach.
         skipped: The 1-based indices of the zero-length moves skipped.
         joint_space: ``{"move", "reason"}`` for each move followed in joint space (move 0: the approach).
         stretched_start: Whether the file's first point is at the edge of the arm's reach (the stretched pose).
         reach: The arm's reach from its shoulder [m].
     """
 
-    moves: list[Any]
+    moves: list[Move]
     file_move: list[int]
     skipped: list[int] = field(default_factory=list)
     joint_space: list[dict[str, Any]] = field(default_factory=list)
@@ -170,7 +151,7 @@ def plan_lab(
     lab: LabFile,
     config: dict[str, Any],
     robot: Robot,
-    sampler: Any,
+    planner: Planner,
     timing: TimingSettings,
     travel_speed: float,
 ) -> LabPlan:
@@ -182,7 +163,7 @@ def plan_lab(
     """
     src, pts = lab.source, lab.points
     ik = PointIK(config, robot, lab.canvas)
-    q_pts, seed = [], robot.q_home.copy()
+    q_pts, seed = [], planner.q_start
     stretched = False
     for i, p in enumerate(pts):
         q, edge = ik.solve(p, seed, f"{src}: point {i + 1}")
@@ -192,31 +173,44 @@ def plan_lab(
     lengths = np.linalg.norm(np.diff(pts, axis=0), axis=1)
     keep = [i for i in range(len(lengths)) if lengths[i] >= ZERO_LENGTH]
     skipped = [i + 1 for i in range(len(lengths)) if lengths[i] < ZERO_LENGTH]
-    labels = _labels(lab, keep)
-    first_stroke = 0 if any(lab.pen_down[i] for i in keep) else -1
+    plan = LabPlan([], [], skipped, stretched_start=stretched, reach=ik.reach)
     data = mujoco.MjData(robot.model)
     data.qpos[robot.qpos_adr] = robot.q_home
     mujoco.mj_kinematics(robot.model, data)
-    approach = Move("travel", Line(data.site_xpos[robot.pen_site_id].copy(), pts[0].copy()), "", first_stroke)
-    motion = time_joint(robot.q_home, q_pts[0], robot, timing)
-    plan = LabPlan([TimedJointMove(approach, motion, robot.q_home.copy(), q_pts[0])], [0], skipped)
-    plan.stretched_start, plan.reach = stretched, ik.reach
-    where = " (the stretched zero pose, a singular configuration)" if stretched else ""
-    plan.joint_space.append({"move": 0, "reason": f"the arm starts at its home; from there to point 1{where}"})
-    q_prev = q_pts[0]
-    for i, (kind, stroke) in zip(keep, labels, strict=True):
-        move = Move(kind, Line(pts[i], pts[i + 1]), "", stroke)
-        name = f"{src}: move {i + 1} (point {i + 1} to {i + 2}, {'drawn' if move.pen_down else 'pen up'})"
+    p_home = data.site_xpos[robot.pen_site_id].copy()
+    if planner.turns is not None:  # turn the pen onto the normal at home first, as draw does
+        from fibo_qp.planning.turn import plan_turn
+
+        nik, axis_home = planner.turns
+        plan.moves.append(plan_turn("travel", nik, robot, p_home, robot.q_home, axis_home, -lab.canvas.normal, timing))
+        plan.file_move.append(0)
+    first_stroke = 0 if any(lab.pen_down[i] for i in keep) else -1
+    specs = [(0, MoveSpec("travel", Line(p_home, pts[0].copy()), "", first_stroke))]
+    specs += [
+        (i + 1, MoveSpec(kind, Line(pts[i], pts[i + 1]), "", stroke))
+        for i, (kind, stroke) in zip(keep, _labels(lab, keep), strict=True)
+    ]
+    pen_up = dataclasses.replace(timing, pen_speed=travel_speed)
+    q_prev = planner.q_start
+    for index, spec in specs:
+        i = index - 1
+        name = (
+            f"{src}: move {index} (point {index} to {index + 1}, {'drawn' if spec.pen_down else 'pen up'})"
+            if index
+            else f"{src}: the approach to point 1"
+        )
         try:
-            timed: Any = time_plan([move], sampler, robot, timing, travel_speed, q_start=q_prev)[0]
+            timed: Move = time_plan([spec], planner.sampler, robot, timing, travel_speed, q_start=q_prev)[0]
         except ReachabilityError as exc:
             reason = str(exc).split(": ", 1)[-1].removesuffix(": move the stroke away from it")
-            if move.pen_down:
+            if spec.pen_down:
                 raise ReachabilityError(f"{name} cannot be drawn as a line: {reason}") from None
             q_end = q_pts[i + 1]
-            timed = TimedJointMove(move, time_joint(q_prev, q_end, robot, timing), q_prev.copy(), q_end)
-            plan.joint_space.append({"move": i + 1, "reason": f"not followable as a line: {reason}"})
+            timed = plan_joint_path(spec.kind, "", spec.stroke, robot, q_prev, q_end, pen_up)
+            where = " (the stretched zero pose, a singular configuration)" if index == 0 and stretched else ""
+            what = "from home to point 1" if index == 0 else "not followable as a line"
+            plan.joint_space.append({"move": index, "reason": f"{what}{where}: {reason}"})
         plan.moves.append(timed)
-        plan.file_move.append(i + 1)
+        plan.file_move.append(index)
         q_prev = timed.q_end
     return plan

@@ -174,7 +174,7 @@ class _Messages:
         return T["visualization_msgs/msg/MarkerArray"](markers=markers)
 
 
-def write_bag(path: Path, job: Any, result: Any, strokes_doc: dict[str, Any] | None = None) -> Path:
+def write_bag(path: Path, job: Any, result: Any) -> Path:
     """Write the run's bag into a new temporary folder beside ``path``; returns the bag folder written there.
 
     :func:`move_bag_into_place` then moves it to ``path`` (so that a failure leaves no half-written bag).

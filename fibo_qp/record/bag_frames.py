@@ -11,8 +11,9 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from fibo_qp.analysis.ink import ink_mask, runs
 from fibo_qp.canvas import Canvas
-from fibo_qp.record.files import Trace, ink_mask, runs
+from fibo_qp.record.trace import Trace
 from fibo_qp.robot import Robot
 
 
