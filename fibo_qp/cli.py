@@ -170,7 +170,6 @@ def cmd_draw(args: argparse.Namespace) -> int:
         job = prepare(args.text, args.config, args.letters, overrides)
     with Progress(total=sum(m.duration for m in job.moves), label=f"drawing {job.text!r}") as bar:
         drawing = run_job(job, progress=bar.update)
-    bag = None
     if args.bag is not None:
         from fibo_qp.record.bag import discard_bag, move_bag_into_place, write_bag
 

@@ -39,6 +39,9 @@ def drawn(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, lis
     assert main(["draw", "I", "--ik", "analytic", "--out", str(tmp / "out"), "--bag", str(tmp / "bag")]) == 0
     assert main(["plan", "I", "--out", str(tmp / "plan.yaml")]) == 0
     moves = len(yaml.safe_load((tmp / "plan.yaml").read_text())["moves"])
+    meta = yaml.safe_load((tmp / "bag" / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert meta["storage_identifier"] == "mcap" and meta["version"] == 8
+    assert meta["custom_data"] == {"fibo_qp.robot": "lab_arm", "fibo_qp.text": "I"}
     files = sorted((tmp / "bag").iterdir())
     assert [f.name for f in files if f.suffix == ".mcap"] == ["bag.mcap"] and (tmp / "bag" / "metadata.yaml").is_file()
     messages: dict[str, list[tuple[int, Any]]] = defaultdict(list)

@@ -200,6 +200,8 @@ def write_bag(path: Path, job: Any, result: Any) -> Path:
         writer = Writer(bag, version=8, storage_plugin=StoragePlugin.MCAP)
         writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)  # MCAP's own zstd chunks
         with writer:
+            writer.set_custom_data("fibo_qp.robot", str(job.robot.name))  # metadata.yaml's custom_data
+            writer.set_custom_data("fibo_qp.text", str(job.text))
             conn = {topic: writer.add_connection(topic, kind, typestore=ts) for topic, kind in TOPICS.items()}
 
             def put(topic: str, ns: int, msg: Any) -> None:
@@ -242,3 +244,20 @@ def move_bag_into_place(bag: Path, path: Path) -> None:
 def discard_bag(bag: Path) -> None:
     """Remove a bag written by :func:`write_bag` that will not be used."""
     shutil.rmtree(bag.parent, ignore_errors=True)
+
+
+def save_bag(path: Path, job: Any, result: Any) -> Path:
+    """Write the bag of a run into ``path`` at once (what ``--bag`` does); returns the folder.
+
+    Example::
+
+        drawing = fibo_qp.draw("FI")
+        save_bag(Path("out/fi_bag"), drawing.job, drawing.result)
+
+    Raises:
+        ConfigError: ``path`` cannot hold a bag (see :func:`check_bag_target`).
+    """
+    path = Path(path)
+    check_bag_target(path)
+    move_bag_into_place(write_bag(path, job, result), path)
+    return path
