@@ -55,7 +55,7 @@ report:
 run:                       # fibo-qp run of the lab's via-point files (docs/via-points.md)
   offset: [0.0, 0.0, 0.0]  # added to every point of the file [m, world], to place it in this robot's workspace
 
-faults:                    # injected faults, to test robustness (all off by default; fibo_qp/faults.py)
+faults:                    # injected faults, to test robustness (all off by default; fibo_qp/control/faults.py)
   push_force: [0.0, 0.0, 0.0]  # external force on the pen's link during the push [N, world]
   push_start: 0.0          # when the push starts [s]
   push_duration: 0.0       # how long it lasts [s] (0: no push)

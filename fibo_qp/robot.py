@@ -19,10 +19,11 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from fibo_qp.data import data_dir
 from fibo_qp.errors import ModelError
 from fibo_qp.limits import JointLimits
 
-MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
+MODELS_DIR = data_dir("models")  # the built-in model folders (in the package, or the checkout's models/)
 DEFAULT_ROBOT = "lab_arm"
 PEN_SITE = "pen_tip"
 

@@ -6,7 +6,7 @@ Definitions (all from ``trace.csv`` and ``strokes.json``, so that anyone can rec
   the intended stroke (the polyline through its points, ≤ 1 mm apart) of that letter and stroke index;
 - **off-plane** [mm]: at each pen-down tick, |n·(p − origin)|, the distance of the pen tip from the plane;
 - **travel clearance** [mm]: the least height of the pen above the plane over the ticks that are neither drawing
-  nor lowering/raising (``TRAVEL``, ``HOME``, ``IDLE``, ``DONE``): the contract asks for at least ``lift``;
+  nor lowering/raising (``TRAVEL``, ``HOME``, ``IDLE``, ``DONE``): docs/canvas.md asks for at least ``lift``;
 - per joint: the peak measured |q̇| against the velocity limit, and the share of ticks at the limit (the command
   within 0.1 % of it).
 

@@ -2,7 +2,7 @@
 
 The messages are CDR-encoded by ``rosbags`` (its ROS 2 Humble type store; the MCAP file carries each type's
 ``ros2msg`` schema, in zstd-compressed chunks as MCAP allows), so that ``ros2 bag play DIR`` replays the run and
-Foxglove opens it. Topics (the lab's names, ``docs/ros2-bag.md``), one message per control tick unless said,
+Foxglove opens it. Topics (the lab's names, ``docs/rosbag.md``), one message per control tick unless said,
 stamped and logged at the tick's time ``t``:
 
 | topic | type | values (``trace.csv`` columns) |
