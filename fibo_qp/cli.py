@@ -8,7 +8,10 @@ output files left behind.
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -16,6 +19,37 @@ from fibo_qp import __version__
 from fibo_qp.errors import FiboQPError
 
 EXIT_OK, EXIT_VIOLATION, EXIT_BAD_INPUT = 0, 1, 2
+EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143  # 128 + SIGINT, 128 + SIGTERM
+COMMANDS = ("draw", "run", "plan", "config", "bench", "letters")
+
+
+class Terminated(BaseException):
+    """SIGTERM arrived: unwinds like Ctrl-C, so that every ``finally`` (the temporary output folder's) runs."""
+
+
+@contextmanager
+def _sigterm_unwinds() -> Iterator[None]:
+    """While inside, SIGTERM raises :class:`Terminated` in the main thread (elsewhere signals cannot be set)."""
+
+    def handler(signum: int, frame: object) -> None:
+        raise Terminated
+
+    try:
+        previous = signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not the main thread
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _path(text: str) -> Path:
+    """A path argument; an empty one is a usage error (``Path("")`` would silently be the current folder)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("must not be empty; give a path, e.g. --out out/fibo")
+    return Path(text)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -45,10 +79,13 @@ def build_parser() -> argparse.ArgumentParser:
             p.add_argument("--letters", type=Path, metavar="DIR", action="append", help="glyphs that add or replace")
         p.add_argument("--robot", metavar="NAME", help="model folder under models/ (default: lab_arm)")
         p.add_argument("--ik", choices=("qp", "analytic"), help="inverse kinematics backend (default: qp)")
-        p.add_argument("--out", type=Path, metavar="DIR", default=Path("out"), help="output folder (default: out)")
+        p.add_argument("--out", type=_path, metavar="DIR", default=Path("out"), help="output folder (default: out)")
         p.add_argument("--video", action="store_true", help="also write video.mp4")
         p.add_argument(
-            "--video-speed", type=float, default=1.0, metavar="X", help="video plays X times real speed (default 1)"
+            "--video-speed",
+            type=float,
+            metavar="X",
+            help="video plays X times real speed (default 1; only with --video)",
         )
         p.add_argument("--viewer", action="store_true", help="replay the drawing in the interactive MuJoCo viewer")
 
@@ -57,14 +94,14 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--config", type=Path, metavar="FILE", help="YAML merged over the defaults")
     plan.add_argument("--letters", type=Path, metavar="DIR", action="append", help="glyphs that add or replace")
     plan.add_argument("--robot", metavar="NAME", help="model folder under models/ (default: lab_arm)")
-    plan.add_argument("--out", type=Path, metavar="FILE", required=True, help="the via-point YAML file to write")
+    plan.add_argument("--out", type=_path, metavar="FILE", required=True, help="the via-point YAML file to write")
 
     config = sub.add_parser("config", help="print the full default config, every key with its meaning and unit")
     config.add_argument("--robot", metavar="NAME", help="show the defaults of this model folder's robot")
 
     bench = sub.add_parser("bench", help="benchmark analytic against QP inverse kinematics, side by side")
     bench.add_argument(
-        "--out", type=Path, metavar="FILE", help="write the figures as JSON (a Markdown table goes to stdout)"
+        "--out", type=_path, metavar="FILE", help="write the figures as JSON (a Markdown table goes to stdout)"
     )
 
     letters = sub.add_parser("letters", help="list the glyphs available")
@@ -131,8 +168,11 @@ def cmd_plan(args: argparse.Namespace) -> int:
     doc = plan_document(job.moves, job.text, job.robot.name, start)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(f".{out.name}.tmp")
-    write_plan(tmp, doc)
-    tmp.replace(out)
+    try:
+        write_plan(tmp, doc)
+        tmp.replace(out)
+    finally:
+        tmp.unlink(missing_ok=True)
     total = sum(m.duration for m in job.moves)
     print(f"{len(job.moves)} moves, {total:.2f} s planned, written to {out}")
     return EXIT_OK
@@ -144,8 +184,11 @@ def cmd_draw(args: argparse.Namespace) -> int:
     from fibo_qp.record.outputs import check_writable
     from fibo_qp.viz.terminal import Progress, print_report
 
-    if args.video_speed <= 0 or args.video_speed != args.video_speed:
-        return _fail(f"--video-speed {args.video_speed}: must be a number > 0")
+    if args.video_speed is not None and not args.video:
+        return _fail(f"--video-speed {args.video_speed:g}: only with --video (add --video, or drop --video-speed)")
+    video_speed = 1.0 if args.video_speed is None else args.video_speed
+    if not 0 < video_speed < float("inf"):
+        return _fail(f"--video-speed {video_speed}: must be a number > 0")
     overrides = _overrides(args)
     check_writable(args.out)
     if args.viewer:
@@ -164,7 +207,7 @@ def cmd_draw(args: argparse.Namespace) -> int:
         job = prepare(args.text, args.config, args.letters, overrides)
     with Progress(total=sum(m.duration for m in job.moves), label=f"drawing {job.text!r}") as bar:
         drawing = run_job(job, progress=bar.update)
-    drawing.save(args.out, video=args.video, video_speed=args.video_speed)
+    drawing.save(args.out, video=args.video, video_speed=video_speed)
     print_report(drawing.report.to_dict(), args.out)
     if args.viewer:
         from fibo_qp.viz.viewer import replay
@@ -181,8 +224,7 @@ def main(argv: list[str] | None = None) -> int:
     except SystemExit as exc:  # --help, --version, or a usage error (already printed on one line)
         return int(exc.code or 0)
     if args.command is None:
-        parser.print_help()
-        return EXIT_OK
+        return _fail(f"a command is needed: one of {', '.join(COMMANDS)} (see: fibo-qp --help)")
     handlers = {
         "draw": cmd_draw,
         "run": cmd_draw,
@@ -192,12 +234,16 @@ def main(argv: list[str] | None = None) -> int:
         "bench": cmd_bench,
     }
     try:
-        return handlers[args.command](args)
+        with _sigterm_unwinds():
+            return handlers[args.command](args)
     except FiboQPError as exc:
         return _fail(str(exc).replace("\n", " "))
     except KeyboardInterrupt:
         print("fibo-qp: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
+    except Terminated:
+        print("fibo-qp: terminated (SIGTERM); no outputs written", file=sys.stderr)
+        return EXIT_TERMINATED
 
 
 if __name__ == "__main__":

@@ -224,12 +224,17 @@ def _check_leaf(key: str, value: Any, spec: Key, source: str) -> None:
 def load_config(
     user_path: Path | Mapping[str, Any] | None = None,
     overrides: Mapping[str, Any] | None = None,
+    robot_from: str = "--robot",
 ) -> dict[str, Any]:
     """The full, validated config: defaults ← robot folder's ``config.yaml`` ← ``user_path`` ← ``overrides``.
+
+    A ``robot`` in the user's file that disagrees with the one of ``overrides`` is an error (the file's canvas,
+    gains and costs were meant for its own robot).
 
     Args:
         user_path: The user's YAML file (``--config``), partial; or a mapping of the same shape (the Python API).
         overrides: Values from the command line, e.g. ``{"robot": "lab_arm", "ik": {"backend": "analytic"}}``.
+        robot_from: Where ``overrides``' robot came from, as errors name it (``--robot``, or a via-point file).
 
     Raises:
         ConfigError: Any layer is invalid; the message names the layer's file.
@@ -245,6 +250,11 @@ def load_config(
     validate(user, user_source)
     cli = dict(overrides or {})
     validate(cli, "command line")
+    if "robot" in cli and "robot" in user and cli["robot"] != user["robot"]:
+        raise ConfigError(
+            f"{user_source}: robot = {user['robot']!r}, but {robot_from} {cli['robot']}: a config holds one robot's "
+            f"canvas and gains; use 'fibo-qp config --robot {cli['robot']}' for that robot's, or drop {robot_from}"
+        )
     robot = cli.get("robot", user.get("robot", defaults["robot"]))
     robot_cfg_path = MODELS_DIR / robot / "config.yaml"
     robot_cfg = read_yaml(robot_cfg_path) if robot_cfg_path.is_file() else {}

@@ -22,6 +22,7 @@ import numpy as np
 
 from fibo_qp.errors import FiboQPError, ReachabilityError
 from fibo_qp.kinematics.analytic import AnalyticKinematics
+from fibo_qp.limits import JointLimits
 from fibo_qp.messages import TaskState
 from fibo_qp.paths.chain import TANGENT_TOLERANCE, as_path, smooth_runs
 from fibo_qp.paths.segments import Line
@@ -45,6 +46,7 @@ class MoveSpec:
         letter: The character drawn or approached ("" for the way home).
         stroke: The stroke index within the letter (-1 for the way home).
         requested_duration: A duration asked for [s] (None: as fast as the limits allow).
+        index: The move's index in the via-point file it was read from (None: planned from text).
     """
 
     kind: str
@@ -52,6 +54,7 @@ class MoveSpec:
     letter: str = ""
     stroke: int = -1
     requested_duration: float | None = None
+    index: int | None = None
 
     @property
     def pen_down(self) -> bool:
@@ -174,6 +177,8 @@ class TimedMove:
 
 
 def _describe(move: MoveSpec) -> str:
+    if move.index is not None:
+        return f"moves[{move.index}] ({move.kind})"
     if move.letter:
         return f"letter '{move.letter}' stroke {move.stroke} ({move.kind})"
     return f"the way {move.kind}"
@@ -199,6 +204,7 @@ def time_plan(
     settings: TimingSettings,
     travel_speed: float | None = None,
     q_start: np.ndarray | None = None,
+    limits: JointLimits | None = None,
 ) -> list[TimedMove]:
     """Preflight and time every move before anything moves.
 
@@ -207,7 +213,8 @@ def time_plan(
     configuration the previous one ends at (the first with ``q_start``, default the robot's home).
 
     Pen-up moves across the canvas (``travel`` and ``home``) may use their own pen speed limit ``travel_speed``
-    [m/s]; the pen-down, lower and raise moves keep ``settings.pen_speed``.
+    [m/s]; the pen-down, lower and raise moves keep ``settings.pen_speed``. ``limits`` are the joint limits the
+    timing keeps (default the robot's; :func:`fibo_qp.planning.timed.timing_limits` gives those the QP enforces).
 
     Each move's path is sampled on a fine grid (:func:`fibo_qp.timing.linear.path_grid`), mapped to joint space (which
     checks every sample reachable) and checked inside the joint ranges; its α(t) is the fastest that keeps every
@@ -221,6 +228,7 @@ def time_plan(
     timed: list[TimedMove] = []
     fast = settings if travel_speed is None else dataclasses.replace(settings, pen_speed=travel_speed)
     q_seed = robot.q_home if q_start is None else np.asarray(q_start, dtype=float)
+    joint_limits = robot.limits if limits is None else limits
     for move in moves:
         move_settings = fast if move.kind in ("travel", "home") else settings
         try:
@@ -246,7 +254,7 @@ def time_plan(
                 f"[{robot.q_lower[j]:.3f}, {robot.q_upper[j]:.3f}] rad by {worst[k, j]:.3f} rad"
             )
         try:
-            motion = time_samples(move.segment, samples, robot.limits, move_settings, move.requested_duration)
+            motion = time_samples(move.segment, samples, joint_limits, move_settings, move.requested_duration)
         except FiboQPError as exc:
             raise ReachabilityError(f"{_describe(move)}: cannot be timed: {exc}") from None
         timed.append(TimedMove(move, motion, q[0], q[-1]))

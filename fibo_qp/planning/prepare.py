@@ -72,13 +72,15 @@ class Job:
         )
 
 
-def setup(config_path: ConfigSource, overrides: dict[str, Any] | None) -> tuple[dict[str, Any], Robot, Canvas]:
+def setup(
+    config_path: ConfigSource, overrides: dict[str, Any] | None, robot_from: str = "--robot"
+) -> tuple[dict[str, Any], Robot, Canvas]:
     """The merged config, the robot and the canvas, with what needs the robot checked (gains, faults).
 
     Raises:
         FiboQPError: Bad config or robot; the message names the config file.
     """
-    config = load_config(config_path, overrides)
+    config = load_config(config_path, overrides, robot_from)
     source = str(config_path) if isinstance(config_path, Path) else "config"
     robot = Robot.load(config["robot"])
     canvas = Canvas.from_config(config["canvas"], source)
@@ -146,13 +148,27 @@ def prepare_plan(
 ) -> Job:
     """Load a via-point file (``fibo-qp run``), preflight and time its moves (durations honoured when feasible).
 
+    The file's ``robot`` (if it names one) is the robot it runs on; an ``overrides`` robot that differs is an error.
+
     Raises:
         FiboQPError: Bad config, robot or file, or a point out of reach.
     """
-    from fibo_qp.planning.viafile import read_plan, strokes_of
+    from fibo_qp.planning.order import check_order
+    from fibo_qp.planning.viafile import plan_robot, read_plan, strokes_of
 
-    config, robot, canvas = setup(config_path, overrides)
+    overrides = dict(overrides or {})
+    robot_from = "--robot"
+    file_robot = plan_robot(plan_path)
+    if file_robot is not None:
+        if overrides.get("robot", file_robot) != file_robot:
+            raise ConfigError(
+                f"{plan_path}: robot = {file_robot!r}, but --robot {overrides['robot']}: the plan was made for "
+                f"{file_robot}; drop --robot, or plan again with 'fibo-qp plan ... --robot {overrides['robot']}'"
+            )
+        overrides["robot"], robot_from = file_robot, f"{plan_path}'s robot"
+    config, robot, canvas = setup(config_path, overrides, robot_from)
     p_home = ForwardKinematics(robot).position(robot.q_home)
     text, moves = read_plan(plan_path, p_home)
+    check_order(moves, canvas, str(plan_path))
     timed = timed_plan(moves, config, robot, canvas)
     return Job(text, config, robot, canvas, strokes_of(moves), timed, config["ik"]["backend"])

@@ -7,6 +7,7 @@ pen axis from and back to home for an arm that holds its pen along the canvas no
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
@@ -16,6 +17,7 @@ from fibo_qp.canvas import Canvas
 from fibo_qp.errors import ModelError
 from fibo_qp.kinematics.analytic import AnalyticKinematics
 from fibo_qp.kinematics.forward import ForwardKinematics
+from fibo_qp.limits import JointLimits
 from fibo_qp.planning.plan import MoveSpec, Sampler, analytic_sampler, time_plan
 from fibo_qp.robot import Robot
 from fibo_qp.timing.settings import TimingSettings
@@ -72,18 +74,35 @@ def planner(config: dict[str, Any], robot: Robot, canvas: Canvas) -> Planner:
     return Planner(nik.sample_joint_path, q_start, (nik, axis_home))
 
 
+def timing_limits(config: dict[str, Any], robot: Robot) -> JointLimits:
+    """The joint limits the timing must keep: every limit that the inverse kinematics will enforce.
+
+    The robot's own limits; with the QP backend, its joint velocity bound is ``ik.velocity_limit_scale`` × the
+    robot's limit [rad/s], so the timing keeps that (timing faster than the QP's bound would pull the pen off its
+    path wherever the bound binds).
+    """
+    limits = robot.limits
+    if config["ik"]["backend"] == "qp":
+        scale = float(config["ik"]["velocity_limit_scale"])
+        limits = dataclasses.replace(limits, velocity_limit=scale * np.asarray(limits.velocity_limit, dtype=float))
+    return limits
+
+
 def timed_plan(moves: list[MoveSpec], config: dict[str, Any], robot: Robot, canvas: Canvas) -> list[Move]:
     """Preflight and time a plan's moves; for an arm that holds its pen axis, with the turns from and back to home."""
     plan = planner(config, robot, canvas)
     timing, travel_speed = timing_settings(config)
-    timed: list[Move] = list(time_plan(moves, plan.sampler, robot, timing, travel_speed, q_start=plan.q_start))
+    limits = timing_limits(config, robot)
+    timed: list[Move] = list(
+        time_plan(moves, plan.sampler, robot, timing, travel_speed, q_start=plan.q_start, limits=limits)
+    )
     if plan.turns is not None:
         from fibo_qp.planning.turn import plan_turn
 
         nik, axis_home = plan.turns
         p_home = ForwardKinematics(robot).position(robot.q_home)
         down = -canvas.normal
-        first = plan_turn("travel", nik, robot, p_home, robot.q_home, axis_home, down, timing)
-        last = plan_turn("home", nik, robot, p_home, timed[-1].q_end, down, axis_home, timing)
+        first = plan_turn("travel", nik, robot, p_home, robot.q_home, axis_home, down, timing, limits)
+        last = plan_turn("home", nik, robot, p_home, timed[-1].q_end, down, axis_home, timing, limits)
         timed = [first, *timed, last]
     return timed

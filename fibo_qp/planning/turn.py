@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fibo_qp.kinematics.numeric import NumericIK
+from fibo_qp.limits import JointLimits
 from fibo_qp.messages import TaskState
 from fibo_qp.robot import Robot
 from fibo_qp.timing.linear import JointPathSamples, TimingSettings
@@ -117,6 +118,7 @@ def plan_turn(
     axis_from: np.ndarray,
     axis_to: np.ndarray,
     settings: TimingSettings,
+    limits: JointLimits | None = None,
 ) -> TimedTurn:
     """Plan and time a turn of the pen axis at ``point`` [m] from ``axis_from`` to ``axis_to``, starting at
     configuration ``q_from`` [rad].
@@ -139,5 +141,5 @@ def plan_turn(
     nik.ik.set_pen_axis(axis_to)
     zeros = np.zeros(len(s))
     samples = JointPathSamples(s, qs, dq, d2q, zeros, zeros)
-    profile, _ = time_path(samples, robot.limits, settings)
+    profile, _ = time_path(samples, robot.limits if limits is None else limits, settings)
     return TimedTurn(kind, TurnMove(point, axis_from, axis_to, profile), qs[0], qs[-1])

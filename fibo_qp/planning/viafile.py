@@ -5,7 +5,7 @@ Format (``docs/via-points.md`` has a full example)::
 
     format: fibo_qp/via-points/1
     text: FI                      # what the plan draws (informational)
-    robot: lab_arm                # the model folder it was planned for (informational; --robot picks the robot)
+    robot: lab_arm                # the model folder it was planned for: run uses it (a different --robot is an error)
     start: [0.1503, 0.0, 0.0804]  # the pen at the robot's home [m, world]: the plan starts and ends there
     moves:
       - kind: travel              # travel | lower | draw | raise | home
@@ -84,7 +84,7 @@ def plan_document(moves: list[Any], text: str, robot: str, start: np.ndarray) ->
             entry["path"] = path
         entry["to"] = _floats(m.end)
         entry["pen_down"] = m.pen_down
-        entry["duration"] = float(tm.duration)
+        entry["duration"] = math.ceil(float(tm.duration) * 1e4) / 1e4  # to 0.1 ms, up: what the limits allow
         out.append(entry)
     return {"format": FORMAT, "text": text, "robot": robot, "start": _floats(start), "moves": out}
 
@@ -139,6 +139,24 @@ def _piece(entry: Any, here: np.ndarray, where: str) -> Segment:
     if np.linalg.norm(to - here) < 1e-9:
         raise ConfigError(f"{where} = {entry!r}: repeats the previous point; remove it")
     return Line(here, to)
+
+
+def plan_robot(path: Path) -> str | None:
+    """The robot a via-point file names (its ``robot`` key), or None when it names none.
+
+    Raises:
+        ConfigError: The file cannot be read, or its ``robot`` is not the name of a model folder.
+    """
+    from fibo_qp.config import read_yaml
+    from fibo_qp.robot import available_robots
+
+    robot = read_yaml(path).get("robot")
+    if robot is None:
+        return None
+    robots = available_robots()
+    if not isinstance(robot, str) or robot not in robots:
+        raise ConfigError(f"{path}: robot = {robot!r}: not a model folder under models/; one of {', '.join(robots)}")
+    return robot
 
 
 def read_plan(path: Path, start: np.ndarray) -> tuple[str, list[MoveSpec]]:
@@ -206,7 +224,8 @@ def read_plan(path: Path, start: np.ndarray) -> tuple[str, list[MoveSpec]]:
         if not isinstance(letter, str) or not isinstance(stroke, int) or isinstance(stroke, bool):
             raise ConfigError(f"{where}: letter must be a string and stroke a whole number")
         segment = segs[0] if len(segs) == 1 else PathChain(segs)
-        moves.append(MoveSpec(kind, segment, letter, stroke, None if duration is None else float(duration)))
+        requested = None if duration is None else float(duration)
+        moves.append(MoveSpec(kind, segment, letter, stroke, requested, index=i))
         here = p
     # Draw moves without a letter: consecutive ones are one stroke, numbered in order.
     group, prev_draw = -1, False
