@@ -32,10 +32,13 @@ def test_line_and_half_circle(ik: str) -> None:
 
 
 def test_qp_velocity_bound_counted_when_it_binds() -> None:
-    """Timing uses the full limits; a QP allowed only half of them binds, and the report says where."""
+    """Timed for the full limits, then run by a QP allowed only half of them: the bound binds, the report says so.
+
+    (The preparation keeps ``ik.velocity_limit_scale`` in the timing; the scale is changed after it, on purpose.)
+    """
     line = Line(np.array([0.17, -0.04, 0.0]), np.array([0.17, 0.0, 0.0]))
-    overrides = {"ik": {"backend": "qp", "velocity_limit_scale": 0.5}}
-    job = prepare_segments([[line]], overrides=overrides)
+    job = prepare_segments([[line]], overrides={"ik": {"backend": "qp"}})
+    job.config["ik"]["velocity_limit_scale"] = 0.5
     result = run(job)
     report = build_report(job, result).to_dict()
     assert report["ik_limited_steps"]["velocity"] > 50

@@ -84,7 +84,7 @@ def plan_document(moves: list[Any], text: str, robot: str, start: np.ndarray) ->
             entry["path"] = path
         entry["to"] = _floats(m.end)
         entry["pen_down"] = m.pen_down
-        entry["duration"] = math.ceil(float(tm.duration) * 1e4) / 1e4  # to 0.1 ms, up: what the limits allow
+        entry["duration"] = float(round(tm.duration, 9))  # to 1 ns, as the points to 1 nm: run reproduces draw
         out.append(entry)
     return {"format": FORMAT, "text": text, "robot": robot, "start": _floats(start), "moves": out}
 
