@@ -3,7 +3,6 @@ the order of a hand-written via file. Each bad input is exit 2 with one line ``f
 
 from __future__ import annotations
 
-import json
 import os
 import signal
 import subprocess
@@ -302,3 +301,44 @@ def test_a_well_ordered_via_file_passes_the_check(tmp_path: Path) -> None:
 
     job = prepare_plan(_via_file(tmp_path, GOOD))
     assert [m.kind for m in job.moves] == ["travel", "lower", "draw", "raise", "home"]
+
+
+# --- out of reach: the farthest point, and for run the move ------------------------------------------------------
+def test_out_of_reach_reports_the_farthest_point(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    import re
+
+    from fibo_qp.canvas import Canvas
+    from fibo_qp.config import load_config
+    from fibo_qp.kinematics.analytic import AnalyticKinematics
+    from fibo_qp.robot import Robot
+    from fibo_qp.text.layout import LETTERS_DIR, layout, load_glyphs
+
+    (tmp_path / "far.yaml").write_text("canvas:\n  origin: [0.30, -0.065, 0.0]\n")
+    argv = ["draw", "FI", "--config", str(tmp_path / "far.yaml"), "--out", str(tmp_path / "o")]
+    assert main(argv) == 2
+    line = _one_error_line(capsys.readouterr().err)
+    match = re.search(r"off by ([0-9.]+) mm", line)
+    assert match is not None and "farthest point" in line and "canvas.origin" in line, line
+    # Independently: the shoulder-to-pen distance of every stroke point beyond the arm's reach [mm].
+    kin = AnalyticKinematics(Robot.load("lab_arm"))
+    canvas = Canvas.from_config(load_config(tmp_path / "far.yaml")["canvas"], "far.yaml")
+    strokes = layout("FI", load_glyphs([LETTERS_DIR]), canvas)
+    points = np.concatenate([s.sample(0.0005) for s in strokes])
+    lifted = points + canvas.lift * canvas.normal  # the travel moves pass above the strokes' ends
+
+    def beyond(p: np.ndarray) -> float:
+        return float(np.hypot(np.hypot(p[:, 0], p[:, 1]) - kin.a0, p[:, 2] - kin.h).max() - kin.reach_max) * 1e3
+
+    lo, hi = beyond(points), max(beyond(points), beyond(lifted))
+    assert lo > 25  # the text is far out, while the first point found out of reach is only just out
+    assert lo - 0.15 <= float(match.group(1)) <= hi + 0.15, (line, lo, hi)
+    assert not (tmp_path / "o").exists()
+
+
+def test_out_of_reach_in_a_via_file_names_the_move(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    moves = [GOOD[0], GOOD[1], "{kind: draw, to: [0.40, -0.02, 0.0]}", "{kind: raise, to: [0.40, -0.02, 0.01]}"]
+    plan = _via_file(tmp_path, [*moves, GOOD[4]])
+    assert main(["run", str(plan), "--out", str(tmp_path / "o")]) == 2
+    line = _one_error_line(capsys.readouterr().err)
+    assert "moves[2] (draw)" in line and "off by" in line and "edit that move" in line, line
+    assert "canvas.origin" not in line

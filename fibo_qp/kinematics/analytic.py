@@ -129,6 +129,13 @@ class AnalyticKinematics:
             ]
         )
 
+    def overshoot(self, p: np.ndarray) -> float:
+        """How far [m] ``p`` [m, world] lies outside the reachable shell (0 inside): beyond the reach or inside
+        the closest reach, measured from the shoulder."""
+        r = math.hypot(float(p[0]), float(p[1])) - self.a0
+        d = math.hypot(r, float(p[2]) - self.h)
+        return max(0.0, d - self.reach_max, self.reach_min - d)
+
     def ipk(self, p: np.ndarray, branch: str | None = None) -> np.ndarray:
         """IPK: joint positions [rad], shape (3,), that put the pen at ``p`` [m, world].
 

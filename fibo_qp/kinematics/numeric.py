@@ -136,6 +136,14 @@ class NumericIK:
             )
         return ik.q.copy()
 
+    def overshoot(self, p: npt.ArrayLike, q_seed: npt.ArrayLike) -> float:
+        """How far [m] the pen stays from ``p`` [m, world] at best, iterating from ``q_seed`` [rad] (0: reached)."""
+        try:
+            self.solve(p, q_seed)
+        except ReachabilityError as exc:
+            return float(exc.distance) if exc.distance == exc.distance else float("inf")
+        return 0.0
+
     def _within(self, error: float, axis_error: float, factor: float = 1.0) -> bool:
         return error <= factor * self.tolerance and axis_error <= factor * self.axis_tolerance
 

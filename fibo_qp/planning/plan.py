@@ -188,6 +188,44 @@ Sampler = Callable[[PathLike, np.ndarray, np.ndarray], JointPathSamples]
 """Maps a path's samples s (k,) to joint space, from a seed configuration [rad]: ``sampler(path, s, q_seed)``."""
 
 
+@dataclass(frozen=True)
+class Overshoot:
+    """How far points are out of reach, for the message of an out-of-reach plan.
+
+    Attributes:
+        distance: p [m, world] ↦ how far it lies out of reach [m] (0 when reachable).
+        samples: Points asked per move (evenly spaced along its path, both ends included).
+    """
+
+    distance: Callable[[np.ndarray], float]
+    samples: int
+
+
+def farthest_out(moves: list[MoveSpec], far: Overshoot) -> tuple[MoveSpec, np.ndarray, float]:
+    """The move and point [m, world] of the plan farthest out of reach, and by how much [m]."""
+    best: tuple[MoveSpec, np.ndarray, float] = (moves[0], moves[0].start, -1.0)
+    for move in moves:
+        for s in np.linspace(0.0, 1.0, max(far.samples, 2)):
+            p = move.segment.point(float(s))
+            d = far.distance(p)
+            if d > best[2]:
+                best = (move, p, d)
+    return best
+
+
+def _out_of_reach(move: MoveSpec, exc: ReachabilityError, moves: list[MoveSpec], far: Overshoot | None) -> str:
+    """The message of an out-of-reach plan: its farthest point out of reach when ``far`` is known."""
+    worst, p, d = farthest_out(moves, far) if far is not None else (move, move.start, 0.0)
+    if worst.index is not None:  # a via-point file's move
+        fix = "edit that move's points (or run the file on another robot)"
+    else:
+        fix = "move the canvas closer (canvas.origin) or make the letters smaller (canvas.letter_height)"
+    if d <= 0:  # not known: what the first point found out of reach says
+        return f"{_describe(move)} is out of reach: {exc}; {fix}"
+    where = ", ".join(f"{x:.4f}" for x in p)
+    return f"{_describe(worst)} is out of reach: its farthest point [{where}] m is off by {d * 1e3:.1f} mm; {fix}"
+
+
 def analytic_sampler(kin: AnalyticKinematics) -> Sampler:
     """The lab arm's sampler: closed-form IPK and its Jacobian (the seed is not needed)."""
 
@@ -205,6 +243,7 @@ def time_plan(
     travel_speed: float | None = None,
     q_start: np.ndarray | None = None,
     limits: JointLimits | None = None,
+    far: Overshoot | None = None,
 ) -> list[TimedMove]:
     """Preflight and time every move before anything moves.
 
@@ -215,6 +254,7 @@ def time_plan(
     Pen-up moves across the canvas (``travel`` and ``home``) may use their own pen speed limit ``travel_speed``
     [m/s]; the pen-down, lower and raise moves keep ``settings.pen_speed``. ``limits`` are the joint limits the
     timing keeps (default the robot's; :func:`fibo_qp.planning.timed.timing_limits` gives those the QP enforces).
+    With ``far``, an out-of-reach plan is reported at its farthest point out of reach (not the first one found).
 
     Each move's path is sampled on a fine grid (:func:`fibo_qp.timing.linear.path_grid`), mapped to joint space (which
     checks every sample reachable) and checked inside the joint ranges; its α(t) is the fastest that keeps every
@@ -234,12 +274,7 @@ def time_plan(
         try:
             samples = sampler(move.segment, path_grid(move.segment, move_settings), q_seed)
         except ReachabilityError as exc:
-            raise ReachabilityError(
-                f"{_describe(move)} is out of reach: {exc}; move the canvas closer (canvas.origin) or make the "
-                "letters smaller (canvas.letter_height)",
-                exc.distance,
-                exc.reach,
-            ) from None
+            raise ReachabilityError(_out_of_reach(move, exc, moves, far), exc.distance, exc.reach) from None
         except TrajectoryError as exc:
             raise ReachabilityError(f"{_describe(move)}: {exc}") from None
         q = samples.q

@@ -18,7 +18,7 @@ from fibo_qp.errors import ModelError
 from fibo_qp.kinematics.analytic import AnalyticKinematics
 from fibo_qp.kinematics.forward import ForwardKinematics
 from fibo_qp.limits import JointLimits
-from fibo_qp.planning.plan import MoveSpec, Sampler, analytic_sampler, time_plan
+from fibo_qp.planning.plan import MoveSpec, Overshoot, Sampler, analytic_sampler, time_plan
 from fibo_qp.robot import Robot
 from fibo_qp.timing.settings import TimingSettings
 from fibo_qp.trajectory.move import Move
@@ -39,11 +39,14 @@ class Planner:
         q_start: The configuration the first linear move starts from [rad]: home, or home turned (below).
         turns: For an arm that holds its pen along the normal: the numeric IK and home's pen axis (world), to plan
             the turns from and back to home (:mod:`fibo_qp.planning.turn`); None otherwise.
+        overshoot: How far a point is out of reach, and at how many points per move to ask (what an out-of-reach
+            error reports: the farthest point).
     """
 
     sampler: Sampler
     q_start: np.ndarray
     turns: tuple[Any, np.ndarray] | None = None
+    overshoot: Overshoot | None = None
 
 
 def planner(config: dict[str, Any], robot: Robot, canvas: Canvas) -> Planner:
@@ -60,18 +63,20 @@ def planner(config: dict[str, Any], robot: Robot, canvas: Canvas) -> Planner:
         if config["ik"]["backend"] == "analytic":
             raise
     else:
-        return Planner(analytic_sampler(kin), robot.q_home.copy())
+        return Planner(analytic_sampler(kin), robot.q_home.copy(), overshoot=Overshoot(kin.overshoot, 65))
     from fibo_qp.ik.qp_ik import PEN_AXIS, IKSettings
     from fibo_qp.kinematics.numeric import NumericIK
 
     nik = NumericIK(robot, IKSettings.from_mapping(config["ik"]), canvas.normal, canvas.origin)
+    q_home = robot.q_home.copy()
+    far = Overshoot(lambda p: nik.overshoot(p, q_home), 3)  # each point costs a converged QP: ends and middle
     if config["ik"]["axis_cost"] <= 0:
-        return Planner(nik.sample_joint_path, robot.q_home.copy())
+        return Planner(nik.sample_joint_path, q_home, overshoot=far)
     fk = ForwardKinematics(robot)
     fk.position(robot.q_home)
     axis_home = fk.data.site_xmat[robot.pen_site_id].reshape(3, 3) @ np.asarray(PEN_AXIS, dtype=float)
     q_start = nik.solve(fk.position(robot.q_home), robot.q_home)
-    return Planner(nik.sample_joint_path, q_start, (nik, axis_home))
+    return Planner(nik.sample_joint_path, q_start, (nik, axis_home), far)
 
 
 def timing_limits(config: dict[str, Any], robot: Robot) -> JointLimits:
@@ -94,7 +99,9 @@ def timed_plan(moves: list[MoveSpec], config: dict[str, Any], robot: Robot, canv
     timing, travel_speed = timing_settings(config)
     limits = timing_limits(config, robot)
     timed: list[Move] = list(
-        time_plan(moves, plan.sampler, robot, timing, travel_speed, q_start=plan.q_start, limits=limits)
+        time_plan(
+            moves, plan.sampler, robot, timing, travel_speed, q_start=plan.q_start, limits=limits, far=plan.overshoot
+        )
     )
     if plan.turns is not None:
         from fibo_qp.planning.turn import plan_turn
