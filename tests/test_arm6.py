@@ -422,7 +422,7 @@ def test_every_stroke_inked_and_no_ink_elsewhere(drawn: Drawn) -> None:
     for ws, points in zip(job.strokes, intended, strict=True):
         assert nearest(points, ink).max() <= 5e-4, f"stroke {ws.letter}:{ws.stroke} has a gap"
     # The pen stays lifted away from the strokes: at least lift − 0.2 mm above the plane.
-    away = ~np.isin(trace.state, ["DRAW", "PEN_DOWN", "PEN_UP"])
+    away = ~np.isin(trace.state, ["DRAW", "LOWER", "RAISE"])
     assert canvas.distance(trace.p[away]).min() >= canvas.lift - 2e-4
 
 

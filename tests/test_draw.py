@@ -116,7 +116,7 @@ def test_pen_lifted_between_strokes(drawn: tuple[str, Path, int]) -> None:
     _, out, _ = drawn
     trace = read_trace(out / "trace.csv")
     canvas = Strokes.read(out / "strokes.json").canvas
-    away = ~np.isin(trace.state, ["DRAW", "PEN_DOWN", "PEN_UP"])
+    away = ~np.isin(trace.state, ["DRAW", "LOWER", "RAISE"])
     assert away[0] and away[-1]
     height = canvas.distance(trace.p[away])
     assert height.min() >= canvas.lift - 2e-4  # [m] within 0.2 mm of the lift (tracking error)

@@ -3,6 +3,7 @@ the order of a hand-written via file. Each bad input is exit 2 with one line ``f
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
@@ -342,3 +343,40 @@ def test_out_of_reach_in_a_via_file_names_the_move(tmp_path: Path, capsys: pytes
     line = _one_error_line(capsys.readouterr().err)
     assert "moves[2] (draw)" in line and "off by" in line and "edit that move" in line, line
     assert "canvas.origin" not in line
+
+
+# --- smaller: states, solver, lengthened moves, violations that say where, plan durations ------------------------
+def test_report_says_solver_which_moves_were_lengthened_and_where_a_violation_is(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from fibo_qp.record.trace import read_trace
+
+    short_draw = "{kind: draw, letter: X, stroke: 0, to: [0.16, 0.02, 0.0], duration: 0.01}"
+    plan = _via_file(tmp_path, [GOOD[0], GOOD[1], short_draw, *GOOD[3:]])
+    (tmp_path / "strict.yaml").write_text("report:\n  max_path_error_mm: 0.000001\n")
+    out = tmp_path / "o"
+    argv = ["run", str(plan), "--ik", "qp", "--config", str(tmp_path / "strict.yaml"), "--out", str(out)]
+    assert main(argv) == 1
+    printed = " ".join(capsys.readouterr().out.split())  # rich wraps long lines
+    assert "with qp IK (daqp)" in printed
+    assert (
+        "1 move(s) lengthened to respect the joint limits: move 2 (letter 'X' stroke 0 draw) 0.010 s asked" in printed
+    )
+    report = json.loads((out / "report.json").read_text())
+    assert report["solver"] == "daqp"
+    (violation,) = report["violations"]
+    assert violation.startswith("path error") and "at t = " in violation and "letter 'X' stroke 0, DRAW" in violation
+    assert "tracker.kp" in violation and "report.max_path_error_mm" in violation
+    assert f"violation: {violation}" in printed
+    trace = read_trace(out / "trace.csv")
+    assert {"TRAVEL", "LOWER", "DRAW", "RAISE", "HOME"} <= set(trace.state.tolist())
+    np.testing.assert_array_equal(trace.pen_down == 1, trace.state == "DRAW")  # the state names the move
+
+
+def test_plan_durations_are_written_to_the_nanosecond(tmp_path: Path) -> None:
+    import re
+
+    plan = tmp_path / "i.yaml"
+    assert main(["plan", "I", "--out", str(plan)]) == 0
+    durations = re.findall(r"duration: ([0-9.eE+-]+)", plan.read_text())
+    assert durations and all(len(d.split(".")[1]) <= 9 for d in durations), durations

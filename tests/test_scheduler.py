@@ -42,7 +42,7 @@ def test_walks_the_plan_then_done() -> None:
         assert out.via_points is not None and out.via_points.index == i
         assert out.enable is None
         seen.append(s.state)
-    assert seen == [State.TRAVEL, State.PEN_DOWN, State.DRAW, State.PEN_UP, State.HOME]
+    assert seen == [State.TRAVEL, State.LOWER, State.DRAW, State.RAISE, State.HOME]
     out = s.on_reached()
     assert s.state is State.DONE and out.enable is False and out.via_points is None
     assert s.on_reached().via_points is None  # nothing after DONE

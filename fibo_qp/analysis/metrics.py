@@ -81,6 +81,17 @@ def path_errors(trace: Trace, strokes: Strokes) -> np.ndarray:
     return err
 
 
+def where(trace: Trace, k: int) -> str:
+    """Where tick ``k`` of the trace is: its time [s], the letter and stroke, and the scheduler state."""
+    letter, stroke = str(trace.letter[k]), int(trace.stroke[k])
+    what = f"letter '{letter}' stroke {stroke}, " if letter else ""
+    return f"at t = {float(trace.t[k]):.3f} s ({what}{trace.state[k]})"
+
+
+SLOWER = "slow the motion (trajectory.joint_limit_margin, trajectory.pen_speed) or stiffen the tracker (tracker.kp)"
+"""The settings that bring a tracking error down."""
+
+
 def limit_figures(
     *,
     text: str,
@@ -126,21 +137,36 @@ def limit_figures(
         if peak > limits.velocity_tolerance * velocity_limit[j]:
             violations.append(
                 f"{name}: peak |dq| {peak:.3f} rad/s exceeds {limits.velocity_tolerance:g} x its limit "
-                f"{velocity_limit[j]:.3f} rad/s"
+                f"{velocity_limit[j]:.3f} rad/s {where(trace, int(np.argmax(np.abs(trace.dq[:, j]))))}; "
+                "lower trajectory.joint_limit_margin (or budget: report.velocity_tolerance)"
             )
-        if trace.q[:, j].min() < q_lower[j] or trace.q[:, j].max() > q_upper[j]:
-            violations.append(f"{name}: left its range [{q_lower[j]:.3f}, {q_upper[j]:.3f}] rad")
+        outside = np.flatnonzero((trace.q[:, j] < q_lower[j]) | (trace.q[:, j] > q_upper[j]))
+        if len(outside):
+            violations.append(
+                f"{name}: left its range [{q_lower[j]:.3f}, {q_upper[j]:.3f}] rad {where(trace, int(outside[0]))}; "
+                "move the canvas (canvas.origin) so that the text lies well inside the joint ranges"
+            )
     max_err = float(err.max() * 1e3) if len(err) else 0.0
     rms_err = float(np.sqrt(np.mean(err**2)) * 1e3) if len(err) else 0.0
     max_off = float(off.max() * 1e3) if len(off) else 0.0
+    down_ticks, travel_ticks = np.flatnonzero(down), np.flatnonzero(travel)
     if max_err > limits.max_path_error_mm:
-        violations.append(f"path error {max_err:.3f} mm exceeds {limits.max_path_error_mm:g} mm")
+        violations.append(
+            f"path error {max_err:.3f} mm exceeds {limits.max_path_error_mm:g} mm "
+            f"{where(trace, int(down_ticks[np.argmax(err)]))}; {SLOWER} (budget: report.max_path_error_mm)"
+        )
     if max_off > limits.max_off_plane_mm:
-        violations.append(f"off-plane distance {max_off:.3f} mm exceeds {limits.max_off_plane_mm:g} mm")
+        violations.append(
+            f"off-plane distance {max_off:.3f} mm exceeds {limits.max_off_plane_mm:g} mm "
+            f"{where(trace, int(down_ticks[np.argmax(off)]))}; {SLOWER}, or raise ik.plane_cost "
+            "(budget: report.max_off_plane_mm)"
+        )
     if clearance * 1e3 < canvas.lift * 1e3 - limits.clearance_tolerance_mm:
         violations.append(
             f"travel clearance {clearance * 1e3:.2f} mm is below lift {canvas.lift * 1e3:.2f} mm "
-            f"(tolerance {limits.clearance_tolerance_mm:g} mm)"
+            f"(tolerance {limits.clearance_tolerance_mm:g} mm) "
+            f"{where(trace, int(travel_ticks[np.argmin(height[travel])]))}; "
+            "slow the travel (trajectory.travel_speed) or stiffen the tracker (tracker.kp)"
         )
     if final_state != "DONE":
         violations.append(f"the drawing did not finish: {final_state}: {fault_reason}")

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from fibo_qp.analysis.metrics import ReportLimits, limit_figures
+from fibo_qp.analysis.metrics import ReportLimits, limit_figures, where
 from fibo_qp.control.faults import Faults, push_recovery
 
 if TYPE_CHECKING:
@@ -101,6 +101,7 @@ def build_report(job: Job, result: SimResult) -> Report:
         lengthened=lengthened,
         limits=limits,
     )
+    data["solver"] = cfg["ik"]["solver"] if job.ik_name == "qp" else None
     data["ik_limited_steps"] = result.ik_limited_steps
     data["max_pen_axis_error_deg"] = _pen_axis_error(job, result, limits, data["violations"])
     faults = Faults.from_mapping(cfg["faults"])
@@ -119,9 +120,13 @@ def _pen_axis_error(job: Job, result: SimResult, limits: ReportLimits, violation
         return None
     from fibo_qp.kinematics.numeric import pen_axis_errors
 
-    down = result.trace.state == "DRAW"
+    down = np.flatnonzero(result.trace.state == "DRAW")
     axis = pen_axis_errors(job.robot, result.trace.q[down], job.canvas.normal)
     worst = float(axis.max()) if len(axis) else 0.0
     if worst > limits.max_pen_axis_error_deg:
-        violations.append(f"pen axis {worst:.2f} deg off the canvas normal, over {limits.max_pen_axis_error_deg:g} deg")
+        violations.append(
+            f"pen axis {worst:.2f} deg off the canvas normal, over {limits.max_pen_axis_error_deg:g} deg "
+            f"{where(result.trace, int(down[np.argmax(axis)]))}; raise ik.axis_cost or slow the motion "
+            "(trajectory.joint_limit_margin) (budget: report.max_pen_axis_error_deg)"
+        )
     return worst

@@ -6,7 +6,7 @@ the loop's watchdog). Out: a :class:`SchedulerOutput` with the next :class:`ViaP
 tracker's enable flag.
 
 States: ``IDLE`` → (start) the state of the first move; each move's kind names its state (``TRAVEL``,
-``PEN_DOWN``, ``DRAW``, ``PEN_UP``, ``HOME``); reached on the last move → ``DONE`` (tracker disabled); timeout or
+``LOWER``, ``DRAW``, ``RAISE``, ``HOME``); reached on the last move → ``DONE`` (tracker disabled); timeout or
 a fault → ``FAULT`` (tracker disabled, reason kept).
 """
 
@@ -26,9 +26,9 @@ class State(Enum):
 
     IDLE = "IDLE"
     TRAVEL = "TRAVEL"
-    PEN_DOWN = "PEN_DOWN"
+    LOWER = "LOWER"
     DRAW = "DRAW"
-    PEN_UP = "PEN_UP"
+    RAISE = "RAISE"
     HOME = "HOME"
     DONE = "DONE"
     FAULT = "FAULT"
@@ -36,9 +36,9 @@ class State(Enum):
 
 MOVE_STATE = {
     "travel": State.TRAVEL,
-    "lower": State.PEN_DOWN,
+    "lower": State.LOWER,
     "draw": State.DRAW,
-    "raise": State.PEN_UP,
+    "raise": State.RAISE,
     "home": State.HOME,
 }
 

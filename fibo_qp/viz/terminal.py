@@ -58,7 +58,9 @@ def print_report(report: dict[str, Any], out_dir: Path, console: Console | None 
     console = console or Console(highlight=False)
     bad, good = "[bold red]", "[green]"
     budgets = report["budgets"]
-    joints = Table(title=f"Limit report: {report['text']!r} with {report['ik']} IK", title_justify="left")
+    solver = f" ({report['solver']})" if report.get("solver") else ""
+    title = f"Limit report: {report['text']!r} with {report['ik']} IK{solver}"
+    joints = Table(title=escape(title), title_justify="left")
     for col in ("joint", "peak |dq| [rad/s]", "limit [rad/s]", "peak/limit", "at limit [%]", "clipped ticks"):
         joints.add_column(escape(col), justify="right" if col != "joint" else "left", no_wrap=col == "joint")
     for name, j in report["joints"].items():
@@ -105,6 +107,16 @@ def print_report(report: dict[str, Any], out_dir: Path, console: Console | None 
             f"{limited['range']}: the timing asked more than the joints give"
         )
     if report["lengthened_moves"]:
-        console.print(f"{len(report['lengthened_moves'])} move(s) lengthened to respect the joint limits")
+        which = "; ".join(_lengthened(m) for m in report["lengthened_moves"])
+        console.print(
+            escape(f"{len(report['lengthened_moves'])} move(s) lengthened to respect the joint limits: {which}")
+        )
     verdict = f"{good}ok[/]" if report["ok"] else f"{bad}violations found[/]"
     console.print(f"{verdict} - outputs in {out_dir}/")
+
+
+def _lengthened(move: dict[str, Any]) -> str:
+    """One lengthened move: its index, letter, stroke and kind, and its durations [s] asked and taken."""
+    what = f"letter '{move['letter']}' stroke {move['stroke']} " if move.get("letter") else ""
+    asked, taken = move["requested_s"], move["duration_s"]
+    return f"move {move['move']} ({what}{move['kind']}) {asked:.3f} s asked, {taken:.3f} s taken"
