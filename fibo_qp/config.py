@@ -21,6 +21,11 @@ from fibo_qp.errors import ConfigError
 
 DEFAULTS_PATH = Path(__file__).resolve().parent / "defaults.yaml"
 
+try:  # libyaml's parser when PyYAML has it (about 10x faster), the same safe constructor either way
+    from yaml import CSafeLoader as SafeLoader
+except ImportError:  # pragma: no cover
+    from yaml import SafeLoader  # type: ignore[assignment]
+
 
 # --- key specifications -----------------------------------------------------------------------------------------
 @dataclass(frozen=True)
@@ -116,7 +121,7 @@ def read_yaml(path: Path) -> dict[str, Any]:
     except UnicodeDecodeError:
         raise ConfigError(f"{path}: not UTF-8 text; save it as UTF-8") from None
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=SafeLoader)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""

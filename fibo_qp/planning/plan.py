@@ -26,11 +26,14 @@ from fibo_qp.limits import JointLimits
 from fibo_qp.messages import TaskState
 from fibo_qp.paths.chain import TANGENT_TOLERANCE, as_path, smooth_runs
 from fibo_qp.paths.segments import Line
+from fibo_qp.planning.reach import Overshoot, farthest_out
 from fibo_qp.robot import Robot
 from fibo_qp.timing.linear import JointPathSamples, TimingSettings, path_grid, sample_joint_path, time_samples
 from fibo_qp.trajectory.moves import LinearMove, PathLike, TrajectoryError
 
 KINDS = ("travel", "lower", "draw", "raise", "home")
+MAX_PATH_LENGTH = 100.0
+"""A move longer than this [m] is out of reach of any arm; it is refused before its path is sampled."""
 """Clearance [m] a draw move keeps from its own end point until it gets there: well above the proximity tolerance
 ε (0.1 mm) plus the path error budget (0.3 mm)."""
 
@@ -188,31 +191,6 @@ Sampler = Callable[[PathLike, np.ndarray, np.ndarray], JointPathSamples]
 """Maps a path's samples s (k,) to joint space, from a seed configuration [rad]: ``sampler(path, s, q_seed)``."""
 
 
-@dataclass(frozen=True)
-class Overshoot:
-    """How far points are out of reach, for the message of an out-of-reach plan.
-
-    Attributes:
-        distance: p [m, world] ↦ how far it lies out of reach [m] (0 when reachable).
-        samples: Points asked per move (evenly spaced along its path, both ends included).
-    """
-
-    distance: Callable[[np.ndarray], float]
-    samples: int
-
-
-def farthest_out(moves: list[MoveSpec], far: Overshoot) -> tuple[MoveSpec, np.ndarray, float]:
-    """The move and point [m, world] of the plan farthest out of reach, and by how much [m]."""
-    best: tuple[MoveSpec, np.ndarray, float] = (moves[0], moves[0].start, -1.0)
-    for move in moves:
-        for s in np.linspace(0.0, 1.0, max(far.samples, 2)):
-            p = move.segment.point(float(s))
-            d = far.distance(p)
-            if d > best[2]:
-                best = (move, p, d)
-    return best
-
-
 def _out_of_reach(move: MoveSpec, exc: ReachabilityError, moves: list[MoveSpec], far: Overshoot | None) -> str:
     """The message of an out-of-reach plan: its farthest point out of reach when ``far`` is known."""
     worst, p, d = farthest_out(moves, far) if far is not None else (move, move.start, 0.0)
@@ -222,8 +200,9 @@ def _out_of_reach(move: MoveSpec, exc: ReachabilityError, moves: list[MoveSpec],
         fix = "move the canvas closer (canvas.origin) or make the letters smaller (canvas.letter_height)"
     if d <= 0:  # not known: what the first point found out of reach says
         return f"{_describe(move)} is out of reach: {exc}; {fix}"
-    where = ", ".join(f"{x:.4f}" for x in p)
-    return f"{_describe(worst)} is out of reach: its farthest point [{where}] m is off by {d * 1e3:.1f} mm; {fix}"
+    where = ", ".join(f"{x:.4g}" if abs(x) >= 1e3 else f"{x:.4f}" for x in p)
+    by = f"{d * 1e3:.1f}" if d < 1e3 else f"{d * 1e3:.3g}"
+    return f"{_describe(worst)} is out of reach: its farthest point [{where}] m is off by {by} mm; {fix}"
 
 
 def analytic_sampler(kin: AnalyticKinematics) -> Sampler:
@@ -272,6 +251,9 @@ def time_plan(
     for move in moves:
         move_settings = fast if move.kind in ("travel", "home") else settings
         try:
+            length = float(move.segment.length)
+            if not length <= MAX_PATH_LENGTH:  # no arm spans it (and its grid would not fit in memory)
+                raise ReachabilityError(f"its path is {length:.3g} m long")
             samples = sampler(move.segment, path_grid(move.segment, move_settings), q_seed)
         except ReachabilityError as exc:
             raise ReachabilityError(_out_of_reach(move, exc, moves, far), exc.distance, exc.reach) from None

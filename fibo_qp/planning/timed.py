@@ -18,7 +18,8 @@ from fibo_qp.errors import ModelError
 from fibo_qp.kinematics.analytic import AnalyticKinematics
 from fibo_qp.kinematics.forward import ForwardKinematics
 from fibo_qp.limits import JointLimits
-from fibo_qp.planning.plan import MoveSpec, Overshoot, Sampler, analytic_sampler, time_plan
+from fibo_qp.planning.plan import MoveSpec, Sampler, analytic_sampler, time_plan
+from fibo_qp.planning.reach import Overshoot
 from fibo_qp.robot import Robot
 from fibo_qp.timing.settings import TimingSettings
 from fibo_qp.trajectory.move import Move

@@ -33,6 +33,7 @@ import numpy as np
 import yaml
 
 from fibo_qp.canvas import format_value
+from fibo_qp.config import SafeLoader
 from fibo_qp.errors import LetterError
 from fibo_qp.paths.segments import Arc
 
@@ -79,7 +80,7 @@ class Glyph:
     source: Path | None = None
 
 
-class _UniqueKeyLoader(yaml.SafeLoader):
+class _UniqueKeyLoader(SafeLoader):
     """A safe YAML loader that refuses a key repeated in one mapping (PyYAML keeps the last silently)."""
 
     def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
