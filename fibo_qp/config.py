@@ -105,6 +105,8 @@ SPEC: dict[str, Key] = {
     "faults.stall_at": Key("float", "nonnegative"),
 }
 SECTIONS = sorted({k.split(".")[0] for k in SPEC if "." in k})
+LARGEST = 1e9
+"""The largest magnitude of a number in a config or via-point file (SI units): beyond it, squares overflow."""
 
 
 # --- loading and merging ----------------------------------------------------------------------------------------
@@ -217,6 +219,8 @@ def _check_leaf(key: str, value: Any, spec: Key, source: str) -> None:
         numbers = [value]
     if not all(math.isfinite(x) for x in numbers):
         raise ConfigError(f"{where}: must be finite (no NaN or inf)")
+    if spec.kind != "int" and any(abs(x) > LARGEST for x in numbers):
+        raise ConfigError(f"{where}: too large; no setting needs more than {LARGEST:g} in magnitude")
     bad = {
         "positive": (lambda x: x <= 0, "must be > 0"),
         "nonnegative": (lambda x: x < 0, "must be >= 0"),

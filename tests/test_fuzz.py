@@ -13,6 +13,7 @@ import copy
 import functools
 import math
 import random
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -176,10 +177,13 @@ _LAST_ERROR = [""]
 
 def _check(argv: list[str], capsys: pytest.CaptureFixture[str]) -> int:
     """Run the command line; the exit code, having checked the promise on what it printed."""
-    try:
-        code = main(argv)
-    except Prepared:
-        code = 0
+    with warnings.catch_warnings(record=True) as caught:  # a warning would be a second line on stderr
+        warnings.simplefilter("always")
+        try:
+            code = main(argv)
+        except Prepared:
+            code = 0
+    assert not caught, [str(w.message) for w in caught]
     err = capsys.readouterr().err
     _LAST_ERROR[0] = err
     assert "Traceback" not in err
@@ -225,11 +229,14 @@ def test_fuzz_letters(seed: int, tmp_path: Path, capsys: pytest.CaptureFixture[s
         # It loads: laying it out and planning its moves must fail, if at all, with a FiboQPError (exit 2).
         canvas = Canvas.from_config(default_section("canvas"), "defaults")
         char = " " if name == "space" else name
-        try:
-            strokes = layout(f"{char}I", load_glyphs([LETTERS_DIR, folder]), canvas)
-            build_plan(strokes, canvas.normal, canvas.lift, canvas.origin + 0.05 * canvas.normal)
-        except FiboQPError as exc:
-            assert str(exc) and "\n" not in str(exc)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            try:
+                strokes = layout(f"{char}I", load_glyphs([LETTERS_DIR, folder]), canvas)
+                build_plan(strokes, canvas.normal, canvas.lift, canvas.origin + 0.05 * canvas.normal)
+            except FiboQPError as exc:
+                assert str(exc) and "\n" not in str(exc)
+        assert not caught, [str(w.message) for w in caught]
 
 
 VIA_BASE: dict[str, Any] = {
@@ -267,3 +274,31 @@ def test_the_mutator_is_deterministic_and_varied() -> None:
     assert len(texts) >= 45
     assert any(b"nan" in t for t in texts) and any(b"inf" in t for t in texts)
     assert not math.isnan(VIA_BASE["moves"][0]["duration"])  # the base is never mutated in place
+
+
+# Cases the fuzz found (each was a traceback), kept as plain regression tests.
+FOUND = [
+    ("plan", "canvas:\n  origin: [1.9e+299, -0.065, 0.0]\n", "too large"),  # OverflowError in the grid
+    ("plan", "canvas:\n  lift: 1.0e+298\n", "too large"),
+    ("plan", "canvas:\n  origin: [1.0e+8, -0.065, 0.0]\n", "out of reach"),
+    ("plan", "trajectory:\n  travel_speed: 2.0e-13\n", "over 3600 s"),  # MemoryError: 9 TiB of check times
+    ("plan", "trajectory:\n  joint_limit_margin: 9.0e-13\n", "over 3600 s"),
+    ("run", "moves:\n  - {kind: travel, to: [1.6e+299, -0.02, 0.01]}\n", "too far"),
+    ("run", "moves:\n  - {kind: travel, to: [1.0e+8, -0.02, 0.01]}\n", "out of reach"),
+    ("run", "moves:\n  - {kind: travel, to: [0.16, -0.02, 0.01], duration: 1.0e+300}\n", "over 3600 s"),
+]
+
+
+@pytest.mark.parametrize(("command", "text", "fragment"), FOUND)
+def test_fuzz_findings(
+    command: str, text: str, fragment: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = tmp_path / "file.yaml"
+    if command == "plan":
+        path.write_text(text)
+        argv = ["plan", "L", "--config", str(path), "--out", str(tmp_path / "p.yaml")]
+    else:
+        path.write_text(text + "  - {kind: home, to: [0.1502505723, 0.0, 0.0804021099]}\n")
+        argv = ["run", str(path), "--out", str(tmp_path / "o")]
+    assert _check(argv, capsys) == 2
+    assert fragment in _LAST_ERROR[0], _LAST_ERROR[0]

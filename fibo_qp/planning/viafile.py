@@ -36,6 +36,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from fibo_qp.config import LARGEST
 from fibo_qp.errors import ConfigError
 from fibo_qp.paths.chain import PathChain
 from fibo_qp.paths.segments import Arc, Line, Segment
@@ -119,6 +120,8 @@ def _point(value: Any, where: str) -> np.ndarray:
     p = np.array(value, dtype=float)
     if not np.all(np.isfinite(p)):
         raise ConfigError(f"{where} = {value!r}: must be finite (no NaN or inf)")
+    if np.abs(p).max() > LARGEST:
+        raise ConfigError(f"{where} = {value!r}: too far; a point lies within {LARGEST:g} m of the world origin")
     return p
 
 

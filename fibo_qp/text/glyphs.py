@@ -80,6 +80,10 @@ class Glyph:
     source: Path | None = None
 
 
+GLYPH_LARGEST = 1e3
+"""The largest magnitude of a glyph number [cap heights]: a glyph is about 1 wide and tall."""
+
+
 class _UniqueKeyLoader(SafeLoader):
     """A safe YAML loader that refuses a key repeated in one mapping (PyYAML keeps the last silently)."""
 
@@ -137,6 +141,8 @@ class _Checker:
         x = float(value)
         if not math.isfinite(x):
             raise self.fail(f"{what} is {format_value(x)}: {fix}", stroke, entry)
+        if abs(x) > GLYPH_LARGEST:
+            raise self.fail(f"{what} is {format_value(x)}: too large; glyph units are cap heights", stroke, entry)
         return x
 
     def point(self, value: Any, what: str, stroke: int, entry: int) -> Point:

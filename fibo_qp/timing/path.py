@@ -42,6 +42,7 @@ import numpy as np
 
 from fibo_qp.timing.pieces import plan_pieces
 from fibo_qp.trajectory.chained import ChainedRuckigProfile
+from fibo_qp.trajectory.moves import TrajectoryError
 
 if TYPE_CHECKING:
     from fibo_qp.timing.samples import JointPathSamples
@@ -49,6 +50,19 @@ if TYPE_CHECKING:
 
 PEN_ACC_SIDES = 16  # the pen acceleration circle is bounded by PEN_ACC_SIDES + 1 tangent lines over a half turn
 _VERIFY_TOL = 1e-3  # excess over a limit, as a fraction, that the check tolerates
+MAX_MOVE_DURATION = 3600.0
+"""The longest move that is timed [s]: a longer one comes from limits too small (or a duration too long) to mean it
+(and its checks, every 2 ms, would not fit in memory)."""
+
+
+def _check_duration(duration: float, what: str) -> None:
+    if not duration <= MAX_MOVE_DURATION:
+        raise TrajectoryError(
+            f"{what} {duration:.3g} s, over {MAX_MOVE_DURATION:g} s: raise the limits (trajectory.pen_speed, "
+            "trajectory.travel_speed, trajectory.pen_acceleration, trajectory.joint_limit_margin) or shorten it"
+        )
+
+
 _ROUNDS = 6  # rounds of local tightening before a uniform slow-down
 _WINDOW = 0.01  # [s] extra time on each side of an excess whose grid points are tightened
 _CAP_V, _CAP_A, _CAP_J = 1e3, 1e6, 1e9  # α̇ [1/s], α̈ [1/s²], α⃛ [1/s³] caps for a move that does not move
@@ -224,6 +238,8 @@ def time_path(
     Returns:
         The profile, and what timed it.
     """
+    if minimum_duration is not None:
+        _check_duration(minimum_duration, "the duration asked is")
     s = samples.s
     length = float(samples.dp_norm.max()) if len(s) else 0.0
     jerk = min(settings.pen_jerk / length, _CAP_J) if length > 0 else _CAP_J
@@ -234,6 +250,7 @@ def time_path(
         rows = constraint_rows(samples, limits, settings, scale)
         plan = plan_pieces(s, rows, fastest_velocity(s, *rows), speed_limit(*rows), jerk)
         profile = ChainedRuckigProfile(plan.breaks, plan.velocities, plan.limits)
+        _check_duration(profile.duration, "the move would take")
         t = profile.check_times()
         share, names = usage(samples, limits, settings, *profile.sample(t))
         rho = share.max(axis=1)
@@ -260,6 +277,7 @@ def time_path(
         scale = scale / need
     if slowdown > 1.0 or minimum_duration is not None:
         profile = ChainedRuckigProfile(plan.breaks, plan.velocities, plan.limits, minimum_duration, slowdown)
+        _check_duration(profile.duration, "the move would take")
         share, names = usage(samples, limits, settings, *profile.sample(profile.check_times()))
     peaks = {n: float(p) for n, p in zip(names, share.max(axis=0), strict=True)}
     binding = max(peaks, key=lambda k: peaks[k])
