@@ -178,10 +178,14 @@ def test_letter_needing_csv_quotes_and_no_stale_outputs(tmp_path: Path) -> None:
     out = tmp_path / "out"
     out.mkdir()
     (out / "video.mp4").write_bytes(b"an earlier run's video")
+    (out / ".fibo-qp-outputs").write_text("trace.csv\nvideo.mp4\n")  # the earlier run's manifest lists it
+    (out / "notes.txt").write_text("the user's own file")
     assert main(["draw", "I,", "--letters", str(glyphs), "--ik", "analytic", "--out", str(out)]) == 0
     trace = read_trace(out / "trace.csv")
     assert "," in set(trace.letter) and "I" in set(trace.letter)
     assert not (out / "video.mp4").exists()
+    assert (out / "notes.txt").read_text() == "the user's own file"
+    assert "video.mp4" not in (out / ".fibo-qp-outputs").read_text().split()
 
 
 def test_joint_space_proximity_keeps_the_budgets(tmp_path: Path) -> None:
