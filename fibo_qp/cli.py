@@ -1,6 +1,6 @@
 """The ``fibo-qp`` command line.
 
-Exit codes (CONTRACT.md): 0 the drawing finished; 1 it finished but the limit report found a violation; 2 bad
+Exit codes (docs/cli.md): 0 the drawing finished; 1 it finished but the limit report found a violation; 2 bad
 input (usage, config, letters, unreachable canvas): one line ``fibo-qp: error: ...`` on stderr, no traceback, no
 output files left behind.
 """
@@ -88,6 +88,7 @@ def build_parser() -> argparse.ArgumentParser:
             help="video plays X times real speed (default 1; only with --video)",
         )
         p.add_argument("--viewer", action="store_true", help="replay the drawing in the interactive MuJoCo viewer")
+        p.add_argument("--bag", type=Path, metavar="DIR", help="also write the run as a ROS 2 bag (rosbag2, MCAP)")
 
     plan = sub.add_parser("plan", help="write the via points that 'fibo-qp draw TEXT' would execute")
     plan.add_argument("text", metavar="TEXT", help="the text to plan, e.g. FIBO")
@@ -180,7 +181,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
 def cmd_draw(args: argparse.Namespace) -> int:
     from fibo_qp.api import run_job
-    from fibo_qp.planning.prepare import prepare, prepare_plan
+    from fibo_qp.planning.labjob import prepare_file
+    from fibo_qp.planning.prepare import prepare
     from fibo_qp.record.outputs import check_writable
     from fibo_qp.viz.terminal import Progress, print_report
 
@@ -191,6 +193,10 @@ def cmd_draw(args: argparse.Namespace) -> int:
         return _fail(f"--video-speed {video_speed}: must be a number > 0")
     overrides = _overrides(args)
     check_writable(args.out)
+    if args.bag is not None:
+        from fibo_qp.record.bag import check_bag_target
+
+        check_bag_target(args.bag, args.out)
     if args.viewer:
         from fibo_qp.viz.viewer import check_display
 
@@ -202,13 +208,29 @@ def cmd_draw(args: argparse.Namespace) -> int:
     if args.command == "run":
         if not args.plan.is_file():
             return _fail(f"{args.plan}: no such via-point file")
-        job = prepare_plan(args.plan, args.config, overrides)
+        job = prepare_file(args.plan, args.config, overrides)
     else:
         job = prepare(args.text, args.config, args.letters, overrides)
     with Progress(total=sum(m.duration for m in job.moves), label=f"drawing {job.text!r}") as bar:
         drawing = run_job(job, progress=bar.update)
-    drawing.save(args.out, video=args.video, video_speed=video_speed)
-    print_report(drawing.report.to_dict(), args.out)
+    if args.bag is not None:
+        from fibo_qp.record.bag import discard_bag, move_bag_into_place, write_bag
+
+        bag = write_bag(args.bag, job, drawing.result)  # beside DIR; moved in once the outputs are written
+        try:
+            drawing.save(args.out, video=args.video, video_speed=video_speed)
+        except BaseException:
+            discard_bag(bag)
+            raise
+        move_bag_into_place(bag, args.bag)
+    else:
+        drawing.save(args.out, video=args.video, video_speed=video_speed)
+    from fibo_qp.analysis.labreport import lab_notes
+
+    report = drawing.report.to_dict()
+    for note in lab_notes(report):
+        print(note)
+    print_report(report, args.out)
     if args.viewer:
         from fibo_qp.viz.viewer import replay
 

@@ -32,10 +32,9 @@ from fibo_qp.timing.linear import JointPathSamples, TimingSettings, path_grid, s
 from fibo_qp.trajectory.moves import LinearMove, PathLike, TrajectoryError
 
 KINDS = ("travel", "lower", "draw", "raise", "home")
+"""The kinds of move, in the order a stroke's moves come; ``home`` ends the plan (docs/via-points.md)."""
 MAX_PATH_LENGTH = 100.0
 """A move longer than this [m] is out of reach of any arm; it is refused before its path is sampled."""
-"""Clearance [m] a draw move keeps from its own end point until it gets there: well above the proximity tolerance
-ε (0.1 mm) plus the path error budget (0.3 mm)."""
 
 
 @dataclass
@@ -176,6 +175,10 @@ class TimedMove:
 
     def pen_axis(self, tau: float) -> np.ndarray | None:
         """No axis target of its own: the IK keeps the one it holds (the canvas normal, if any)."""
+        return None
+
+    def joint_reference(self, tau: float) -> None:
+        """None: the IK maps the pen reference."""
         return None
 
 

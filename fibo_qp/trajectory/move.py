@@ -11,7 +11,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from fibo_qp.messages import TaskState
+from fibo_qp.messages import JointTrajectoryPoint, TaskState
 
 
 @runtime_checkable
@@ -65,4 +65,9 @@ class Move(Protocol):
 
     def pen_axis(self, tau: float) -> np.ndarray | None:
         """The pen-axis target (unit, world) at ``tau`` [s], or None when the move leaves the axis to the IK."""
+        ...
+
+    def joint_reference(self, tau: float) -> JointTrajectoryPoint | None:
+        """For a move planned in joint space, q_r, q̇_r at ``tau`` [s] (the IK is skipped and takes over from it
+        after the move); None for a move whose pen reference the IK maps."""
         ...
