@@ -157,7 +157,7 @@ def prepare_plan(
     Raises:
         FiboQPError: Bad config, robot or file, or a point out of reach.
     """
-    from fibo_qp.planning.order import check_order
+    from fibo_qp.planning.sequence import check_order
     from fibo_qp.planning.viafile import plan_robot, read_plan, strokes_of
 
     overrides = dict(overrides or {})
