@@ -22,15 +22,19 @@ import numpy as np
 
 from fibo_qp.errors import FiboQPError, ReachabilityError
 from fibo_qp.kinematics.analytic import AnalyticKinematics
+from fibo_qp.limits import JointLimits
 from fibo_qp.messages import TaskState
 from fibo_qp.paths.chain import TANGENT_TOLERANCE, as_path, smooth_runs
 from fibo_qp.paths.segments import Line
+from fibo_qp.planning.reach import Overshoot, farthest_out
 from fibo_qp.robot import Robot
 from fibo_qp.timing.linear import JointPathSamples, TimingSettings, path_grid, sample_joint_path, time_samples
 from fibo_qp.trajectory.moves import LinearMove, PathLike, TrajectoryError
 
 KINDS = ("travel", "lower", "draw", "raise", "home")
 """The kinds of move, in the order a stroke's moves come; ``home`` ends the plan (docs/via-points.md)."""
+MAX_PATH_LENGTH = 100.0
+"""A move longer than this [m] is out of reach of any arm; it is refused before its path is sampled."""
 
 
 @dataclass
@@ -44,6 +48,7 @@ class MoveSpec:
         letter: The character drawn or approached ("" for the way home).
         stroke: The stroke index within the letter (-1 for the way home).
         requested_duration: A duration asked for [s] (None: as fast as the limits allow).
+        index: The move's index in the via-point file it was read from (None: planned from text).
     """
 
     kind: str
@@ -51,6 +56,7 @@ class MoveSpec:
     letter: str = ""
     stroke: int = -1
     requested_duration: float | None = None
+    index: int | None = None
 
     @property
     def pen_down(self) -> bool:
@@ -177,6 +183,8 @@ class TimedMove:
 
 
 def _describe(move: MoveSpec) -> str:
+    if move.index is not None:
+        return f"moves[{move.index}] ({move.kind})"
     if move.letter:
         return f"letter '{move.letter}' stroke {move.stroke} ({move.kind})"
     return f"the way {move.kind}"
@@ -184,6 +192,20 @@ def _describe(move: MoveSpec) -> str:
 
 Sampler = Callable[[PathLike, np.ndarray, np.ndarray], JointPathSamples]
 """Maps a path's samples s (k,) to joint space, from a seed configuration [rad]: ``sampler(path, s, q_seed)``."""
+
+
+def _out_of_reach(move: MoveSpec, exc: ReachabilityError, moves: list[MoveSpec], far: Overshoot | None) -> str:
+    """The message of an out-of-reach plan: its farthest point out of reach when ``far`` is known."""
+    worst, p, d = farthest_out(moves, far) if far is not None else (move, move.start, 0.0)
+    if worst.index is not None:  # a via-point file's move
+        fix = "edit that move's points (or run the file on another robot)"
+    else:
+        fix = "move the canvas closer (canvas.origin) or make the letters smaller (canvas.letter_height)"
+    if d <= 0:  # not known: what the first point found out of reach says
+        return f"{_describe(move)} is out of reach: {exc}; {fix}"
+    where = ", ".join(f"{x:.4g}" if abs(x) >= 1e3 else f"{x:.4f}" for x in p)
+    by = f"{d * 1e3:.1f}" if d < 1e3 else f"{d * 1e3:.3g}"
+    return f"{_describe(worst)} is out of reach: its farthest point [{where}] m is off by {by} mm; {fix}"
 
 
 def analytic_sampler(kin: AnalyticKinematics) -> Sampler:
@@ -202,6 +224,8 @@ def time_plan(
     settings: TimingSettings,
     travel_speed: float | None = None,
     q_start: np.ndarray | None = None,
+    limits: JointLimits | None = None,
+    far: Overshoot | None = None,
 ) -> list[TimedMove]:
     """Preflight and time every move before anything moves.
 
@@ -210,7 +234,9 @@ def time_plan(
     configuration the previous one ends at (the first with ``q_start``, default the robot's home).
 
     Pen-up moves across the canvas (``travel`` and ``home``) may use their own pen speed limit ``travel_speed``
-    [m/s]; the pen-down, lower and raise moves keep ``settings.pen_speed``.
+    [m/s]; the pen-down, lower and raise moves keep ``settings.pen_speed``. ``limits`` are the joint limits the
+    timing keeps (default the robot's; :func:`fibo_qp.planning.timed.timing_limits` gives those the QP enforces).
+    With ``far``, an out-of-reach plan is reported at its farthest point out of reach (not the first one found).
 
     Each move's path is sampled on a fine grid (:func:`fibo_qp.timing.linear.path_grid`), mapped to joint space (which
     checks every sample reachable) and checked inside the joint ranges; its α(t) is the fastest that keeps every
@@ -224,17 +250,16 @@ def time_plan(
     timed: list[TimedMove] = []
     fast = settings if travel_speed is None else dataclasses.replace(settings, pen_speed=travel_speed)
     q_seed = robot.q_home if q_start is None else np.asarray(q_start, dtype=float)
+    joint_limits = robot.limits if limits is None else limits
     for move in moves:
         move_settings = fast if move.kind in ("travel", "home") else settings
         try:
+            length = float(move.segment.length)
+            if not length <= MAX_PATH_LENGTH:  # no arm spans it (and its grid would not fit in memory)
+                raise ReachabilityError(f"its path is {length:.3g} m long")
             samples = sampler(move.segment, path_grid(move.segment, move_settings), q_seed)
         except ReachabilityError as exc:
-            raise ReachabilityError(
-                f"{_describe(move)} is out of reach: {exc}; move the canvas closer (canvas.origin) or make the "
-                "letters smaller (canvas.letter_height)",
-                exc.distance,
-                exc.reach,
-            ) from None
+            raise ReachabilityError(_out_of_reach(move, exc, moves, far), exc.distance, exc.reach) from None
         except TrajectoryError as exc:
             raise ReachabilityError(f"{_describe(move)}: {exc}") from None
         q = samples.q
@@ -249,7 +274,7 @@ def time_plan(
                 f"[{robot.q_lower[j]:.3f}, {robot.q_upper[j]:.3f}] rad by {worst[k, j]:.3f} rad"
             )
         try:
-            motion = time_samples(move.segment, samples, robot.limits, move_settings, move.requested_duration)
+            motion = time_samples(move.segment, samples, joint_limits, move_settings, move.requested_duration)
         except FiboQPError as exc:
             raise ReachabilityError(f"{_describe(move)}: cannot be timed: {exc}") from None
         timed.append(TimedMove(move, motion, q[0], q[-1]))
