@@ -28,7 +28,7 @@ _SLOW_WRITER = textwrap.dedent(
     """
     import sys, time
     import fibo_qp.viz.render as render
-    def slow(trace, strokes, path):
+    def slow(trace, strokes, path, *rest):
         (path.parent / "writing").write_text("")
         time.sleep(120)
     render.render_drawing = slow

@@ -193,7 +193,7 @@ def test_render_error_while_saving_keeps_the_other_outputs(tmp_path: Path, monke
     monkeypatch.setattr(video, "render_video", broken)
     out = drawing.save(tmp_path / "out", video=True)
     assert drawing.video_error == "the renderer failed (test)"
-    assert sorted(p.name for p in out.iterdir()) == sorted(OUTPUTS)
+    assert sorted(p.name for p in out.iterdir() if not p.name.startswith(".")) == sorted(OUTPUTS)
     for name in OUTPUTS:
         assert (out / name).stat().st_size > 1000, name
 
