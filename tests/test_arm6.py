@@ -16,6 +16,7 @@ from support import cosine_line
 from fibo_qp.canvas import Canvas
 from fibo_qp.config import DEFAULTS_PATH, merge, read_yaml
 from fibo_qp.errors import ModelError, ReachabilityError
+from fibo_qp.ik.box_qp import BoxQP
 from fibo_qp.ik.qp_ik import PEN_AXIS, IKSettings, QPInverseKinematics
 from fibo_qp.kinematics.analytic import AnalyticKinematics
 from fibo_qp.kinematics.forward import ForwardKinematics
@@ -179,14 +180,14 @@ def random_axis_case(ik: QPInverseKinematics, fk: ForwardKinematics, rng: np.ran
 def test_fast_objective_with_the_axis_task_equals_minks(ur5e: Robot, fk: ForwardKinematics) -> None:
     rng = np.random.default_rng(5)
     ik = QPInverseKinematics(ur5e, IKSettings(axis_cost=1.0))
-    qp = ik._qp
+    qp = BoxQP(ur5e.model.nv)
     limited = 0
     for _ in range(30):
         random_axis_case(ik, fk, rng)
         assert ik.axis_on and ik.axis_task in ik.tasks
-        assert ik.objective.applies(held_attitude=False)
         problem = mink.build_ik(ik.configuration, ik.tasks, DT, damping=1e-6, limits=ik.limits)
-        ik.objective.assemble_pen(ik.configuration, ik.plane_task in ik.tasks, 1e-6, qp, axis_on=True)
+        ik._problem.build(qp, ik.tasks, DT, 1e-6, ik.limits)
+        assert ik._problem.objective.fallback_tasks == 0  # every task by the fast path
         np.testing.assert_allclose(qp.H, problem.P, rtol=1e-10, atol=1e-12)
         np.testing.assert_allclose(qp.f, problem.q, rtol=1e-10, atol=1e-12)
         v = ik.solve(DT)

@@ -10,8 +10,8 @@ from mink.exceptions import InvalidTarget, TargetNotSet, TaskDefinitionError
 from support import cosine_line
 
 from fibo_qp.errors import ConfigError, IKError
-from fibo_qp.ik.box_qp import INF, installed_solvers
-from fibo_qp.ik.limits import BoxLimits
+from fibo_qp.ik.box_qp import INF, BoxQP, installed_solvers
+from fibo_qp.ik.limits import Bounds
 from fibo_qp.ik.qp_ik import IKSettings, QPInverseKinematics
 from fibo_qp.kinematics import ForwardKinematics, KinematicsServer
 from fibo_qp.kinematics.server import AnalyticBackend
@@ -198,8 +198,8 @@ def test_fast_step_equals_mink_solve_ik(lab_arm: Robot, fk: ForwardKinematics, d
     kinds = ["free", "velocity", "range"] * 40
     for kind in kinds:
         random_case(ik, fk, rng, kind)
-        assert ik.objective.applies(held_attitude=False)
         v_fast = ik.solve(DT)
+        assert ik._problem.objective.fallback_tasks == 0  # every task assembled by the fast path
         v_mink = ik.solve_mink(DT)
         np.testing.assert_allclose(v_fast, v_mink, rtol=0, atol=1e-8, err_msg=kind)
     # The cases did exercise both limits.
@@ -222,27 +222,25 @@ def test_generic_path_equals_mink_solve_ik(lab_arm: Robot, fk: ForwardKinematics
             ik.hold_attitude(None)
             ik.pen_task.set_position_cost([1.0, 2.0, 0.5])
         ik.set_target(ik.pen_task.transform_target_to_world.wxyz_xyz[4:].copy())  # type: ignore[union-attr]
-        assert not ik.objective.applies(held_attitude=i % 2 == 1)
-        np.testing.assert_allclose(ik.solve(DT), ik.solve_mink(DT), rtol=0, atol=1e-8)
+        v = ik.solve(DT)
+        assert ik._problem.objective.fallback_tasks == 1  # the pen task, by mink's own assembly
+        np.testing.assert_allclose(v, ik.solve_mink(DT), rtol=0, atol=1e-8)
 
 
 def test_objective_and_bounds_equal_minks(lab_arm: Robot, fk: ForwardKinematics) -> None:
     """H, f and the boxes against mink.build_ik, term by term."""
     rng = np.random.default_rng(13)
     ik = QPInverseKinematics(lab_arm)
-    qp = ik._qp
+    qp = BoxQP(3)
     for kind in ["free", "velocity", "range"] * 10:
         random_case(ik, fk, rng, kind)
         problem = mink.build_ik(ik.configuration, ik.tasks, DT, damping=1e-6, limits=ik.limits)
-        ik.objective.assemble_pen(ik.configuration, ik.plane_task in ik.tasks, 1e-6, qp)
+        ik._problem.build(qp, ik.tasks, DT, 1e-6, ik.limits)
+        assert ik._problem.objective.fallback_tasks == 0
         np.testing.assert_allclose(qp.H, problem.P, rtol=1e-12, atol=1e-14)
         np.testing.assert_allclose(qp.f, problem.q, rtol=1e-12, atol=1e-14)
-        ik.objective.assemble(ik.configuration, ik.tasks, 1e-6, qp)
-        np.testing.assert_allclose(qp.H, problem.P, rtol=1e-12, atol=1e-14)
-        np.testing.assert_allclose(qp.f, problem.q, rtol=1e-12, atol=1e-14)
-        lb, ub = ik.bounds.inequalities(ik.configuration.data.qpos, DT, ik.configuration)
-        assert problem.G is not None and problem.h is not None
-        assert_same_box(problem.G, problem.h, lb, ub)
+        assert problem.G is not None and problem.h is not None and qp.G is None
+        assert_same_box(problem.G, problem.h, qp.lb, qp.ub)
 
 
 def assert_same_box(G: np.ndarray, h: np.ndarray, lb: np.ndarray, ub: np.ndarray) -> None:
@@ -250,9 +248,9 @@ def assert_same_box(G: np.ndarray, h: np.ndarray, lb: np.ndarray, ub: np.ndarray
     assert np.all(np.count_nonzero(G, axis=1) == 1)
     for j in range(G.shape[1]):
         upper, lower = h[G[:, j] > 0], -h[G[:, j] < 0]
-        # g·q_max − g·q here, g·(q_max − q) in mink: equal to rounding
-        assert ub[j] == pytest.approx(upper.min() if upper.size else INF, rel=0, abs=1e-15)
-        assert lb[j] == pytest.approx(lower.max() if lower.size else -INF, rel=0, abs=1e-15)
+        # the same float operations as mink: equal to the bit
+        assert ub[j] == (upper.min() if upper.size else INF)
+        assert lb[j] == (lower.max() if lower.size else -INF)
 
 
 def test_bounds_with_an_unlimited_joint(lab_arm: Robot) -> None:
@@ -261,21 +259,22 @@ def test_bounds_with_an_unlimited_joint(lab_arm: Robot) -> None:
     model = spec.compile()
     range_limit = mink.ConfigurationLimit(model)
     velocity_limit = mink.VelocityLimit(model, {"joint_2": 1.0, "joint_3": 0.5})  # joint_1: no velocity limit
-    bounds = BoxLimits(model, range_limit, velocity_limit)
+    bounds = Bounds(model)
     configuration = mink.Configuration(model)
+    qp = BoxQP(3)
     rng = np.random.default_rng(15)
     for _ in range(20):
         q = rng.uniform(-3.0, 3.0, size=3)
         configuration.update(q)
-        lb, ub = bounds.inequalities(q, DT, configuration)
+        bounds.assemble(configuration, [range_limit, velocity_limit], DT, qp)
         G = np.vstack([lim.compute_qp_inequalities(configuration, DT).G for lim in (range_limit, velocity_limit)])
         h = np.hstack([lim.compute_qp_inequalities(configuration, DT).h for lim in (range_limit, velocity_limit)])
-        assert_same_box(G, h, lb, ub)
-        assert ub[0] == INF and lb[0] == -INF
+        assert_same_box(G, h, qp.lb, qp.ub)
+        assert qp.ub[0] == INF and qp.lb[0] == -INF and qp.G is None
         # The range box alone (planning steps): the range limit's own rows.
-        bounds.range_box(q, lb, ub)
+        bounds.assemble(configuration, [range_limit], DT, qp)
         limit = range_limit.compute_qp_inequalities(configuration, DT)
-        assert_same_box(limit.G, limit.h, lb, ub)
+        assert_same_box(limit.G, limit.h, qp.lb, qp.ub)
 
 
 @pytest.mark.parametrize("solver", [s for s in installed_solvers() if s != "daqp"])

@@ -1,12 +1,13 @@
 """The small dense QP of one inverse kinematics step, and the solvers that can take it.
 
-Every limit the IK passes to mink here is a box on Δq (``ConfigurationLimit`` and ``VelocityLimit`` on hinge and
-slide joints give G = [P; −P] with P a selection of identity rows), so the QP is::
+The joint-range and joint-velocity limits on hinge and slide joints are boxes on Δq (mink's ``ConfigurationLimit``
+and ``VelocityLimit`` give G = [P; −P] with P a selection of identity rows), so the QP is::
 
-    minimise ½ Δqᵀ H Δq + fᵀ Δq   subject to   lb ≤ Δq ≤ ub
+    minimise ½ Δqᵀ H Δq + fᵀ Δq   subject to   lb ≤ Δq ≤ ub,   G Δq ≤ h,   A Δq = b
 
-and DAQP takes it as simple bounds, with no constraint matrix at all. The same minimiser as mink's stacked
-G Δq ≤ h form: the feasible set is the same, and H is positive definite (damping > 0).
+with G, h the rows of any other limit and A, b those of equality constraints (usually none). DAQP takes the box as
+simple bounds, and G and A as constraint rows. The same minimiser as mink's stacked G Δq ≤ h form: the feasible
+set is the same, and H is positive definite (damping > 0).
 
 Pitfall: ``daqp.solve`` needs C-contiguous arrays; given a strided view (a block of a larger matrix) it returns a
 wrong answer without a word. :class:`BoxQP` owns contiguous buffers for that reason.
@@ -91,11 +92,26 @@ class BoxQP:
         lb: Lower bounds on the variables, shape (n,) [rad].
         ub: Upper bounds on the variables, shape (n,) [rad].
         x: Last solution, shape (n,) [rad] (a new array after each successful solve).
+        G: Inequality rows G Δq ≤ h besides the box, shape (m, n), or None.
+        h: Their bounds, shape (m,), or None.
+        A: Equality rows A Δq = b, shape (p, n), or None.
+        b: Their right-hand side, shape (p,), or None.
+
+    Args:
+        n: Number of variables.
+        solver: QP solver name; ``"daqp"`` is called directly, the others through ``qpsolvers``.
+        options: Keyword arguments for the solver (default: :data:`SOLVER_OPTIONS`' for it); with any, DAQP too is
+            reached through ``qpsolvers``, which forwards them.
+        check: Whether to check ``solver`` against :data:`SUPPORTED_SOLVERS` (else qpsolvers says if it is unknown).
     """
 
-    def __init__(self, n: int, solver: str = "daqp"):
-        self.solver = check_solver(solver)
+    def __init__(self, n: int, solver: str = "daqp", options: dict[str, Any] | None = None, check: bool = True):
+        self.solver = check_solver(solver) if check else solver
         self.n = n
+        self.G: np.ndarray | None = None
+        self.h: np.ndarray | None = None
+        self.A: np.ndarray | None = None
+        self.b: np.ndarray | None = None
         self.H = np.zeros((n, n))
         self.H_diag = self.H.reshape(-1)[:: n + 1]
         self.f = np.zeros(n)
@@ -104,7 +120,9 @@ class BoxQP:
         self.x = np.zeros(n)
         self._no_rows = np.zeros((0, n))
         self._sense = np.zeros(n, dtype=np.intc)
-        self._options = SOLVER_OPTIONS.get(solver, {})
+        self._options = SOLVER_OPTIONS.get(solver, {}) if options is None else options
+        self._direct = solver == "daqp" and not self._options
+        self._catch = check  # unchecked (mink's drop-in): let the solver's own errors through, as mink does
         self._exitflag: int | None = None
         self._finite = True
         self._raised = ""
@@ -114,7 +132,7 @@ class BoxQP:
         """The solver's status at the last :meth:`solve`, as text."""
         if self._exitflag is None:
             return "not solved"
-        if self.solver == "daqp":
+        if self._direct:
             text = f"daqp exitflag {self._exitflag} ({DAQP_EXITFLAGS.get(self._exitflag, 'unknown')})"
         else:
             text = f"{self.solver}: {'solution found' if self._exitflag > 0 else 'no solution found'}"
@@ -129,17 +147,22 @@ class BoxQP:
             Whether an optimal, finite solution was found (:attr:`status` says more).
         """
         self._finite, self._raised = True, ""
-        if self.solver == "daqp":
+        if self._direct and self.G is None and self.A is None:
             x, _, exitflag, _ = daqp.solve(self.H, self.f, self._no_rows, self.ub, self.lb, self._sense)
             self._exitflag = int(exitflag)
+        elif self._direct:
+            x, exitflag = self._solve_daqp_rows()
+            self._exitflag = int(exitflag)
         else:
-            problem = qpsolvers.Problem(self.H, self.f, lb=self.lb, ub=self.ub)
+            problem = qpsolvers.Problem(self.H, self.f, self.G, self.h, self.A, self.b, self.lb, self.ub)
             try:
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore", SparseConversionWarning)
                     warnings.filterwarnings("ignore", category=PendingDeprecationWarning, module="osqp")
                     solution = qpsolvers.solve_problem(problem, solver=self.solver, **self._options)
             except Exception as exc:  # the solver's own failure (osqp raises on lb > ub, for one)
+                if not self._catch:
+                    raise
                 self._exitflag, self._raised = 0, f"{type(exc).__name__}: {exc}"
                 return False
             x = solution.x
@@ -150,3 +173,17 @@ class BoxQP:
         if self._finite:
             self.x = x  # the solver's own new array
         return self._finite
+
+    def _solve_daqp_rows(self) -> tuple[np.ndarray, int]:
+        """DAQP with the box as simple bounds and G, A as constraint rows (equalities: sense 5), as qpsolvers does."""
+        rows = [M for M in (self.G, self.A) if M is not None]
+        upper = [self.ub] + [v for v in (self.h, self.b) if v is not None]
+        m_ineq = 0 if self.G is None else self.G.shape[0]
+        m_eq = 0 if self.A is None else self.A.shape[0]
+        A_tot = np.ascontiguousarray(np.vstack(rows), dtype=float)
+        bupper = np.ascontiguousarray(np.concatenate(upper), dtype=float)
+        blower = np.concatenate([self.lb, np.full(m_ineq + m_eq, -INF)])
+        sense = np.zeros(self.n + m_ineq + m_eq, dtype=np.intc)
+        sense[self.n + m_ineq :] = 5
+        x, _, exitflag, _ = daqp.solve(self.H, self.f, A_tot, bupper, blower, sense)
+        return x, exitflag

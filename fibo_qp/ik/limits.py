@@ -1,166 +1,159 @@
-"""mink's joint-range and joint-velocity limits as bounds lb ≤ Δq ≤ ub on the QP step.
+"""mink limits as bounds lb ≤ Δq ≤ ub on the QP step, plus the rows G Δq ≤ h of any other limit.
 
-For hinge and slide joints, mink's ``ConfigurationLimit`` and ``VelocityLimit`` both return G = [P; −P] with P a
+On hinge and slide joints, mink's ``ConfigurationLimit`` and ``VelocityLimit`` both return G = [P; −P] with P a
 selection of identity rows, i.e. a box on Δq [rad]::
 
     VelocityLimit:       −q̇_max·dt ≤ Δq ≤ q̇_max·dt
     ConfigurationLimit:  −g·(q − q_min) ≤ Δq ≤ g·(q_max − q)
 
-:class:`BoxLimits` reads the range limit's own parameters (``lower``, ``upper``, ``gain``, ``indices``) at
-construction and the velocity limit's own inequalities at each new dt (they depend on dt only), checks the box
-form, and updates the range box from q with a few float operations instead of mink's generic
-``compute_qp_inequalities``. A test checks both boxes against the limits' inequalities.
+:class:`Bounds` writes these boxes with the same float operations as mink (so the bounds are mink's to the bit),
+intersected, and leaves every other limit (a ball joint's range, collision avoidance, a user's own) to its own
+``compute_qp_inequalities``, whose rows it stacks as mink does. A test checks the boxes against the limits'
+inequalities.
 """
 
 from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
 
 import mink
 import mujoco
 import numpy as np
 
-from fibo_qp.errors import ModelError
-from fibo_qp.ik.box_qp import INF
-from fibo_qp.robot import Robot
+from fibo_qp.ik.box_qp import INF, BoxQP
 
 #: Relative tolerance under which a bound counts as active.
 ACTIVE_TOL = 1e-6
 
+_BOX_JOINTS = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
 
-class BoxLimits:
-    """Joint-range and joint-velocity limits as boxes on Δq, in MuJoCo's dof order.
+
+class Bounds:
+    """The box and the extra rows of a list of mink limits, for one model.
 
     Args:
-        model: The MuJoCo model; its joints must be hinges or slides.
-        range_limit: The mink range limit.
-        velocity_limit: The mink velocity limit.
+        model: The MuJoCo model.
 
     Attributes:
-        velocity_lb: Lower velocity bound −q̇_max·dt [rad], shape (nv,).
-        velocity_ub: Upper velocity bound q̇_max·dt [rad], shape (nv,).
-
-    Raises:
-        ModelError: A joint is neither a hinge nor a slide (its limits are not boxes on Δq).
+        lb: Lower bounds of the last :meth:`assemble` [rad], a list of nv floats in MuJoCo's dof order.
+        ub: Upper bounds of the last :meth:`assemble` [rad].
+        velocity_lb: The part of ``lb`` that velocity limits set alone [rad] (−INF where none).
+        velocity_ub: The part of ``ub`` that velocity limits set alone [rad] (INF where none).
     """
 
-    def __init__(
-        self,
-        model: mujoco.MjModel,
-        range_limit: mink.ConfigurationLimit,
-        velocity_limit: mink.VelocityLimit,
-    ):
-        box_joints = (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)
-        if not all(int(t) in box_joints for t in model.jnt_type) or model.nq != model.nv:
-            raise ModelError("ik: the QP backend supports hinge and slide joints only")
-        nv = model.nv
-        self.model = model
-        self.range_limit = range_limit
-        self.velocity_limit = velocity_limit
-        # With hinge and slide joints only, qpos and dof addresses coincide.
-        self._range_dofs = np.asarray(range_limit.indices, dtype=int)
-        self._range_full = np.array_equal(self._range_dofs, np.arange(nv))
-        self._gain = range_limit.gain
-        self._g_upper = (range_limit.gain * range_limit.upper[self._range_dofs]).tolist()  # g·q_max [rad]
-        self._g_lower = (range_limit.gain * range_limit.lower[self._range_dofs]).tolist()  # g·q_min [rad]
-        self._ub: list[float] = []
-        self._lb: list[float] = []
-        self.velocity_lb = np.full(nv, -INF)
-        self.velocity_ub = np.full(nv, INF)
-        self._vlo: list[float] = []
-        self._vhi: list[float] = []
-        self._dt = float("nan")
+    def __init__(self, model: mujoco.MjModel):
+        self.model, self.nv = model, model.nv
+        self._default: mink.ConfigurationLimit | None = None
+        self._memo: dict[int, tuple[Any, ...]] = {}
+        self.lb: list[float] = [-INF] * model.nv
+        self.ub: list[float] = [INF] * model.nv
+        self.velocity_lb: list[float] = list(self.lb)
+        self.velocity_ub: list[float] = list(self.ub)
 
-    @classmethod
-    def for_robot(cls, robot: Robot, velocity_limit_scale: float = 1.0) -> BoxLimits:
-        """The mink limits of ``robot`` (its joint ranges; its velocity limits times ``velocity_limit_scale``)."""
-        velocities = {
-            name: velocity_limit_scale * float(v)
-            for name, v in zip(robot.joint_names, robot.velocity_limit, strict=True)
-        }
-        model = robot.model
-        return cls(model, mink.ConfigurationLimit(model), mink.VelocityLimit(model, velocities))
+    def default_limits(self) -> list[mink.Limit]:
+        """mink's default when ``limits`` is None: the model's configuration limit (made once)."""
+        if self._default is None:
+            self._default = mink.ConfigurationLimit(self.model)
+        return [self._default]
 
-    def explain_empty(self, lb: np.ndarray, ub: np.ndarray) -> str:
-        """For an error message: which joint's box is empty (lb > ub), or ``""``."""
-        if not np.any(lb > ub):
-            return ""
-        j = int(np.argmax(lb - ub))
-        joint = self.model.joint(int(self.model.dof_jntid[j])).name
-        return (
-            f"; joint '{joint}': the limits ask for {lb[j]:.4g} <= Δq <= {ub[j]:.4g} rad, which is empty "
-            "(is q_r outside the joint range? the velocity limit cannot bring it back in one step)"
-        )
+    def _recognise(self, limit: mink.Limit) -> tuple[Any, ...]:
+        """("range", dofs, qpos addresses, lower, upper), ("velocity", dofs, q̇_max) or ("other",), memoised."""
+        memo = self._memo.get(id(limit))
+        if memo is not None and memo[0] is limit:
+            return memo[1]
+        model = self.model
+        kind: tuple[Any, ...] = ("other",)
+        if type(limit) is mink.ConfigurationLimit and len(limit._ball_qposadr) == 0:
+            dofs = [int(i) for i in limit.indices]
+            joints = [int(model.dof_jntid[i]) for i in dofs]
+            if all(int(model.jnt_type[j]) in _BOX_JOINTS for j in joints):
+                qadr = [int(model.jnt_qposadr[j]) for j in joints]
+                lower, upper = limit.lower.tolist(), limit.upper.tolist()
+                kind = ("range", dofs, qadr, [lower[a] for a in qadr], [upper[a] for a in qadr])
+        elif type(limit) is mink.VelocityLimit:
+            kind = ("velocity", [int(i) for i in limit.indices], limit.limit.tolist())
+        if len(self._memo) > 64:
+            self._memo.clear()
+        self._memo[id(limit)] = (limit, kind)
+        return kind
 
-    def set_dt(self, dt: float, configuration: mink.Configuration) -> None:
-        """Build the velocity box for the control period ``dt`` [s] from the limit's own inequalities.
+    def assemble(self, configuration: mink.Configuration, limits: Sequence[mink.Limit], dt: float, qp: BoxQP) -> None:
+        """Write the box of ``limits`` into ``qp.lb``, ``qp.ub`` and the other limits' rows into ``qp.G``, ``qp.h``.
 
-        Raises:
-            ModelError: The limit's inequalities are not a box (G ≠ [P; −P]).
+        Args:
+            configuration: The configuration q [rad] the limits are taken at.
+            limits: mink limits (an empty list: no bound).
+            dt: Control period [s].
+            qp: The QP to write into.
         """
-        G, h = self.velocity_limit.compute_qp_inequalities(configuration, dt)
-        self.velocity_ub[:] = INF
-        self.velocity_lb[:] = -INF
-        if G is not None and h is not None:
-            nb = G.shape[0] // 2
-            dofs = np.argmax(G[:nb], axis=1)
-            eye = np.eye(G.shape[1])
-            if not (np.array_equal(G[:nb], eye[dofs]) and np.array_equal(G[nb:], -eye[dofs])):
-                raise ModelError("ik: the velocity limit is not a box on Δq")
-            self.velocity_ub[dofs] = h[:nb]
-            self.velocity_lb[dofs] = -h[nb:]
-        self._vlo, self._vhi = self.velocity_lb.tolist(), self.velocity_ub.tolist()
-        self._dt = dt
-
-    def update(
-        self, q: np.ndarray, dt: float, configuration: mink.Configuration, lb: np.ndarray, ub: np.ndarray
-    ) -> None:
-        """Write the intersection of both boxes at ``q`` [rad] (qpos, shape (nq,)) into ``lb`` and ``ub``."""
-        if dt != self._dt:
-            self.set_dt(dt, configuration)
-        g = self._gain
-        if self._range_full:  # every joint limited (the usual case): a few floats, faster than numpy calls
-            gq = [g * x for x in q.tolist()]
-            ub_list = [min(v, u - x) for v, u, x in zip(self._vhi, self._g_upper, gq, strict=True)]
-            lb_list = [max(v, lo - x) for v, lo, x in zip(self._vlo, self._g_lower, gq, strict=True)]
-            ub[:] = ub_list
-            lb[:] = lb_list
+        nv = self.nv
+        lb, ub = [-INF] * nv, [INF] * nv
+        vlb, vub = [-INF] * nv, [INF] * nv
+        q: list[float] | None = None
+        G_list: list[np.ndarray] = []
+        h_list: list[np.ndarray] = []
+        for limit in limits:
+            kind = self._recognise(limit)
+            if kind[0] == "range":
+                if q is None:
+                    q = configuration.data.qpos.tolist()
+                _, dofs, qadr, lower, upper = kind
+                g = limit.gain  # type: ignore[attr-defined]
+                for i, a, lo, hi in zip(dofs, qadr, lower, upper, strict=True):
+                    x = q[a]
+                    u = g * (hi - x)
+                    lo_b = -(g * (x - lo))
+                    if u < ub[i]:
+                        ub[i] = u
+                    if lo_b > lb[i]:
+                        lb[i] = lo_b
+            elif kind[0] == "velocity":
+                for i, v in zip(kind[1], kind[2], strict=True):
+                    u = dt * v
+                    if u < vub[i]:
+                        vub[i] = u
+                    if -u > vlb[i]:
+                        vlb[i] = -u
+            else:
+                inequality = limit.compute_qp_inequalities(configuration, dt)
+                if not inequality.inactive:
+                    assert inequality.G is not None and inequality.h is not None
+                    G_list.append(inequality.G)
+                    h_list.append(inequality.h)
+        self.ub = [u if u < v else v for u, v in zip(ub, vub, strict=True)]
+        self.lb = [u if u > v else v for u, v in zip(lb, vlb, strict=True)]
+        self.velocity_lb, self.velocity_ub = vlb, vub
+        qp.ub[:] = self.ub
+        qp.lb[:] = self.lb
+        if G_list:
+            qp.G, qp.h = np.ascontiguousarray(np.vstack(G_list)), np.ascontiguousarray(np.hstack(h_list))
         else:
-            box_ub, box_lb = self.velocity_ub.copy(), self.velocity_lb.copy()
-            gq = g * q[self._range_dofs]
-            box_ub[self._range_dofs] = np.minimum(box_ub[self._range_dofs], np.array(self._g_upper) - gq)
-            box_lb[self._range_dofs] = np.maximum(box_lb[self._range_dofs], np.array(self._g_lower) - gq)
-            ub[:], lb[:] = box_ub, box_lb
-            ub_list, lb_list = ub.tolist(), lb.tolist()
-        self._ub, self._lb = ub_list, lb_list
-
-    def range_box(self, q: np.ndarray, lb: np.ndarray, ub: np.ndarray) -> None:
-        """Write the range box alone at ``q`` [rad] (qpos, shape (nq,)) into ``lb`` and ``ub`` (no velocity limit).
-
-        For steps that are not taken in one control period (planning, :meth:`~fibo_qp.ik.qp_ik.QPInverseKinematics.
-        converge_step`); unlimited joints get no bound. :meth:`active` then refers to the last :meth:`update`.
-        """
-        ub[:] = INF
-        lb[:] = -INF
-        gq = self._gain * q[self._range_dofs]
-        ub[self._range_dofs] = np.array(self._g_upper) - gq
-        lb[self._range_dofs] = np.array(self._g_lower) - gq
+            qp.G = qp.h = None
 
     def active(self, dq: np.ndarray) -> tuple[bool, bool]:
         """Whether a velocity bound and whether a range bound is active at the step ``dq`` [rad].
 
-        Against the bounds of the last :meth:`update`. A bound counts as active when Δq is within
+        Against the bounds of the last :meth:`assemble`. A bound counts as active when Δq is within
         ``ACTIVE_TOL``·q̇_max·dt of it; it is a velocity bound if the velocity box sets it, else a range bound.
         """
         vel = rng = False
-        for x, lo, hi, vlo, vhi in zip(dq.tolist(), self._lb, self._ub, self._vlo, self._vhi, strict=True):
-            tol = ACTIVE_TOL * vhi
+        for x, lo, hi, vlo, vhi in zip(dq.tolist(), self.lb, self.ub, self.velocity_lb, self.velocity_ub, strict=True):
+            tol = ACTIVE_TOL * vhi if vhi < INF else ACTIVE_TOL * max(abs(hi), 1e-9)
             if x >= hi - tol:
                 vel, rng = vel or hi == vhi, rng or hi != vhi
             elif x <= lo + tol:
                 vel, rng = vel or lo == vlo, rng or lo != vlo
         return vel, rng
 
-    def inequalities(self, q: np.ndarray, dt: float, configuration: mink.Configuration) -> np.ndarray:
-        """Bounds (lb, ub) at ``q``, stacked as shape (2, nv) (for tests and diagnostics)."""
-        out = np.zeros((2, len(self.velocity_lb)))
-        self.update(q, dt, configuration, out[0], out[1])
-        return out
+    def explain_empty(self) -> str:
+        """For an error message: which joint's box is empty (lb > ub) at the last :meth:`assemble`, or ``""``."""
+        gaps = [lo - hi for lo, hi in zip(self.lb, self.ub, strict=True)]
+        j = int(np.argmax(gaps))
+        if gaps[j] <= 0:
+            return ""
+        joint = self.model.joint(int(self.model.dof_jntid[j])).name
+        return (
+            f"; joint '{joint}': the limits ask for {self.lb[j]:.4g} <= Δq <= {self.ub[j]:.4g} rad, which is empty "
+            "(is q_r outside the joint range? the velocity limit cannot bring it back in one step)"
+        )

@@ -13,91 +13,29 @@ the :class:`~fibo_qp.tasks.PlaneTask` and, when ``axis_cost`` > 0, mink's ``Axis
 axis (the ``pen_tip`` site's z axis, :data:`PEN_AXIS`) along −n, into the canvas, leaving the roll about it free.
 It returns q̇_r = Δq / dt and advances q_r += Δq.
 
-The tasks and limits are mink objects and stay the source of errors, Jacobians and bounds, but the QP is assembled
-into preallocated arrays (:mod:`fibo_qp.ik.objective`, :mod:`fibo_qp.ik.limits`) and handed to the solver
-directly (:mod:`fibo_qp.ik.box_qp`): the problem :func:`mink.solve_ik` builds (:meth:`QPInverseKinematics.solve_mink`
-solves it that way, and the tests compare), without its generic overhead (``benchmarks/bench_ik_step.py``).
+The tasks and limits are mink objects, and each step is :func:`fibo_qp.ik.solve_ik` on them (through the
+configuration's :class:`~fibo_qp.ik.solve_ik.IKProblem`): the problem :func:`mink.solve_ik` builds
+(:meth:`QPInverseKinematics.solve_mink` solves it that way, and the tests compare at every step), assembled into
+preallocated arrays and handed to the solver directly, without mink's generic overhead
+(``benchmarks/bench_ik_step.py``). Its pen task's target attitude is the pen's current one at every step (unless
+:meth:`QPInverseKinematics.hold_attitude` holds one), so that the orientation cost only resists turning within a step.
 """
 
 from __future__ import annotations
-
-from collections.abc import Mapping
-from dataclasses import dataclass, fields
 
 import mink
 import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from fibo_qp.errors import ConfigError, IKError
-from fibo_qp.ik.box_qp import BoxQP, check_solver
-from fibo_qp.ik.limits import BoxLimits
-from fibo_qp.ik.objective import Objective
+from fibo_qp.errors import IKError, ModelError
+from fibo_qp.ik.settings import IGNORED_KEYS, PEN_AXIS, IKSettings
+from fibo_qp.ik.solve_ik import problem_for
 from fibo_qp.messages import JointTrajectoryPoint, TaskState
 from fibo_qp.robot import PEN_SITE, Robot
 from fibo_qp.tasks import PlaneTask
 
-#: Keys of the config's ``ik:`` section that other backends read.
-IGNORED_KEYS = ("backend", "branch")
-
-#: The pen axis in the ``pen_tip`` site's frame: its z axis, pointing out of the tip.
-PEN_AXIS = (0.0, 0.0, 1.0)
-
-
-@dataclass
-class IKSettings:
-    """Settings of the QP inverse kinematics (the config's ``ik:`` section).
-
-    Attributes:
-        solver: QP solver, one of the installed ones (``daqp`` is called directly).
-        position_cost: Pen position task cost [cost/m].
-        orientation_cost: Pen orientation task cost [cost/rad] (0 for the 3-joint arm).
-        plane_cost: Pen-to-canvas distance task cost [cost/m].
-        axis_cost: Pen axis task cost [cost/rad]: keeps the pen's axis along the canvas normal, into the canvas
-            (0: off, as for the 3-joint arm, which cannot orient its pen; a robot folder's config sets it). The
-            task's error a − Rᵀt has norm 2·sin(θ/2) ≈ θ at an angle θ [rad] off the normal.
-        posture_cost: Posture task cost toward home [cost/rad].
-        damping: Levenberg-Marquardt damping added to the QP's Hessian diagonal [cost].
-        velocity_limit_scale: QP joint-velocity limit as a fraction of the robot's limit, in (0, 1].
-
-    Raises:
-        ConfigError: A value has the wrong type or is out of range; the message names the key.
-    """
-
-    solver: str = "daqp"
-    position_cost: float = 1.0
-    orientation_cost: float = 0.0
-    plane_cost: float = 1.0
-    axis_cost: float = 0.0
-    posture_cost: float = 1e-3
-    damping: float = 1e-6
-    velocity_limit_scale: float = 1.0
-
-    def __post_init__(self) -> None:
-        check_solver(self.solver)
-        for name in ("position_cost", "orientation_cost", "plane_cost", "axis_cost", "posture_cost", "damping"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not value >= 0:
-                raise ConfigError(f"ik.{name}: must be a number >= 0, got {value!r}")
-            setattr(self, name, float(value))
-        scale = self.velocity_limit_scale
-        if isinstance(scale, bool) or not isinstance(scale, (int, float)) or not 0 < scale <= 1:
-            raise ConfigError(f"ik.velocity_limit_scale: must be a number in (0, 1], got {scale!r}")
-        self.velocity_limit_scale = float(scale)
-
-    @classmethod
-    def from_mapping(cls, values: Mapping[str, object]) -> IKSettings:
-        """Settings from the config's ``ik:`` mapping (``backend`` and ``branch`` are ignored).
-
-        Raises:
-            ConfigError: An unknown key, or a bad value.
-        """
-        known = {f.name for f in fields(cls)}
-        for key in values:
-            if key not in known and key not in IGNORED_KEYS:
-                allowed = ", ".join(sorted(known | set(IGNORED_KEYS)))
-                raise ConfigError(f"ik.{key}: unknown key; allowed keys: {allowed}")
-        return cls(**{k: v for k, v in values.items() if k in known})  # type: ignore[arg-type]
+__all__ = ["IGNORED_KEYS", "PEN_AXIS", "IKSettings", "QPInverseKinematics"]
 
 
 class QPInverseKinematics:
@@ -117,15 +55,22 @@ class QPInverseKinematics:
         axis_task: mink ``AxisAlignTask`` on the site's :data:`PEN_AXIS`, used when ``axis_cost`` > 0 and a
             direction is set (:meth:`set_plane` sets −n; :meth:`set_pen_axis` any).
         limits: ``[ConfigurationLimit, VelocityLimit]``, always passed together.
+        bounds: The bounds of the last solve (:class:`~fibo_qp.ik.limits.Bounds`).
         steps: QP solves (by :meth:`step` or :meth:`solve`).
         velocity_limited_steps: Solves where a joint-velocity bound was active.
         range_limited_steps: Solves where a joint-range bound was active.
+
+    Raises:
+        ModelError: A joint is neither a hinge nor a slide.
     """
 
     def __init__(self, robot: Robot, settings: IKSettings | None = None):
         self.robot = robot
         self.settings = settings = IKSettings() if settings is None else settings
         model = robot.model
+        box_joints = (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)
+        if not all(int(t) in box_joints for t in model.jnt_type) or model.nq != model.nv:
+            raise ModelError("ik: the QP backend supports hinge and slide joints only")
         self._qpos_adr, self._dof_adr = robot.qpos_adr, robot.dof_adr
         order = np.arange(model.nq)
         self._in_order = np.array_equal(robot.qpos_adr, order) and np.array_equal(robot.dof_adr, order)
@@ -142,12 +87,17 @@ class QPInverseKinematics:
         self.axis_task = mink.AxisAlignTask(PEN_SITE, "site", axis=PEN_AXIS, cost=settings.axis_cost)
         self._axis_on = False
         self._held_quat: np.ndarray | None = None
-        self.bounds = BoxLimits.for_robot(robot, settings.velocity_limit_scale)
-        self.limits: list[mink.Limit] = [self.bounds.range_limit, self.bounds.velocity_limit]
-        self.objective = Objective(
-            model, self.pen_task, self.posture_task, self.plane_task, robot.pen_site_id, self.axis_task
-        )
-        self._qp = BoxQP(model.nv, settings.solver)
+        scale = settings.velocity_limit_scale
+        velocities = {name: scale * float(v) for name, v in zip(robot.joint_names, robot.velocity_limit, strict=True)}
+        self.range_limit = mink.ConfigurationLimit(model)
+        self.velocity_limit = mink.VelocityLimit(model, velocities)
+        self.limits: list[mink.Limit] = [self.range_limit, self.velocity_limit]
+        self._range_only: list[mink.Limit] = [self.range_limit]
+        self._problem = problem_for(self.configuration)
+        self.bounds = self._problem.bounds
+        self._qp = self._problem.qp_for(settings.solver, None, check=True)
+        self._tasks: list[mink.Task] = []
+        self._update_tasks()
         self.steps = 0
         self.velocity_limited_steps = 0
         self.range_limited_steps = 0
@@ -183,12 +133,15 @@ class QPInverseKinematics:
     @property
     def tasks(self) -> list[mink.Task]:
         """The tasks of the QP: pen, posture and, when on, the plane and the pen axis tasks."""
+        return list(self._tasks)
+
+    def _update_tasks(self) -> None:
         tasks: list[mink.Task] = [self.pen_task, self.posture_task]
         if self._plane_on:
             tasks.append(self.plane_task)
         if self._axis_on:
             tasks.append(self.axis_task)
-        return tasks
+        self._tasks = tasks
 
     @property
     def axis_on(self) -> bool:
@@ -211,6 +164,7 @@ class QPInverseKinematics:
     def clear_plane(self) -> None:
         """Turn the plane task off (the pen axis task keeps its direction)."""
         self._plane_on = False
+        self._update_tasks()
 
     def set_pen_axis(self, direction: npt.ArrayLike | None) -> None:
         """Aim the pen axis (:data:`PEN_AXIS` of the site) along ``direction`` (world, shape (3,), any length).
@@ -222,15 +176,16 @@ class QPInverseKinematics:
         """
         if direction is None:
             self._axis_on = False
-            return
-        self.axis_task.set_target(np.asarray(direction, dtype=float))
-        self._axis_on = bool(self.axis_task.cost[0] > 0.0)
+        else:
+            self.axis_task.set_target(np.asarray(direction, dtype=float))
+            self._axis_on = bool(self.axis_task.cost[0] > 0.0)
+        self._update_tasks()
 
     def hold_attitude(self, rotation: npt.ArrayLike | None) -> None:
         """Give the pen task a fixed attitude target (a world rotation matrix, shape (3, 3)).
 
         None (the default) makes the target attitude follow the pen's current one, for arms without the joints
-        to orient the pen. A held attitude takes the slower path that calls the tasks themselves.
+        to orient the pen. A held attitude takes mink's own assembly of the pen task (its error has a rotation).
         """
         if rotation is None:
             self._held_quat = None
@@ -240,11 +195,15 @@ class QPInverseKinematics:
         self._held_quat = quat
 
     def set_target(self, p: np.ndarray) -> None:
-        """Set the task targets for the pen target ``p`` [m, world], shape (3,), at the current q_r."""
+        """Set the task targets for the pen target ``p`` [m, world], shape (3,), at the current q_r.
+
+        The pen task's target attitude is the held one, or else the pen's current one, whatever the orientation
+        cost (mink's frame error couples position and attitude: a stale attitude would bend the position task).
+        """
         self._target_pos[:] = p
         if self._held_quat is not None:
             self._target_quat[:] = self._held_quat
-        elif self.settings.orientation_cost > 0:  # with no orientation cost the attitude target does not matter
+        else:
             mujoco.mju_mat2Quat(self._target_quat, self._site_xmat)
         if self._plane_on:
             plane = self.plane_task
@@ -290,28 +249,18 @@ class QPInverseKinematics:
             Velocity v = Δq / dt [rad/s], shape (nv,), in MuJoCo's dof order.
         """
         s = self.settings
-        return mink.solve_ik(self.configuration, self.tasks, dt, s.solver, damping=s.damping, limits=self.limits)
+        return mink.solve_ik(self.configuration, self._tasks, dt, s.solver, damping=s.damping, limits=self.limits)
 
     def _solve(self, dt: float) -> np.ndarray:
-        """Δq [rad], shape (nv,), in the QP's own buffer."""
-        cfg, qp = self.configuration, self._qp
-        self._assemble()
-        self.bounds.update(cfg.data.qpos, dt, cfg, qp.lb, qp.ub)
-        if not qp.solve():
+        """Δq [rad], shape (nv,), in the QP's own buffer: :func:`fibo_qp.ik.solve_ik`'s problem, solved."""
+        qp = self._qp
+        if not self._problem.solve_dq(qp, self._tasks, dt, self.settings.damping, self.limits):
             raise self._failure(qp.status)
         vel, rng = self.bounds.active(qp.x)
         self.steps += 1
         self.velocity_limited_steps += vel
         self.range_limited_steps += rng
         return qp.x
-
-    def _assemble(self) -> None:
-        """H and f of the QP at the current q_r and targets, by the fast path when it applies."""
-        cfg, qp, damping = self.configuration, self._qp, self.settings.damping
-        if self.objective.applies(self._held_quat is not None):
-            self.objective.assemble_pen(cfg, self._plane_on, damping, qp, self._axis_on)
-        else:
-            self.objective.assemble(cfg, self.tasks, damping, qp)
 
     def converge_step(self, p: np.ndarray) -> np.ndarray:
         """One step of the same QP toward the pen target ``p`` [m, world], with the joint ranges but no velocity
@@ -326,9 +275,7 @@ class QPInverseKinematics:
         """
         cfg, qp = self.configuration, self._qp
         self.set_target(p)
-        self._assemble()
-        self.bounds.range_box(cfg.data.qpos, qp.lb, qp.ub)
-        if not qp.solve():
+        if not self._problem.solve_dq(qp, self._tasks, 1.0, self.settings.damping, self._range_only):
             raise self._failure(qp.status)
         cfg.data.qpos += qp.x  # hinge and slide joints: qpos and dof addresses coincide
         cfg.update()
@@ -338,6 +285,6 @@ class QPInverseKinematics:
         q, target = self.q, self._target[4:].copy()
         message = (
             f"ik: the QP step failed ({status}) at q_r = {np.round(q, 4).tolist()} rad for the pen target "
-            f"{np.round(target, 4).tolist()} m{self.bounds.explain_empty(self._qp.lb, self._qp.ub)}"
+            f"{np.round(target, 4).tolist()} m{self.bounds.explain_empty()}"
         )
         return IKError(message, q=q, target=target, status=status)
