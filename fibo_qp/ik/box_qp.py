@@ -86,7 +86,8 @@ class BoxQP:
             ``qpsolvers``.
 
     Attributes:
-        H: Hessian, shape (n, n) [cost/rad²].
+        Hf: H's rows then f, shape (n + 1, n) (one product can write both).
+        H: Hessian, shape (n, n) [cost/rad²] (a view of Hf).
         H_diag: A view of H's diagonal, shape (n,).
         f: Linear term, shape (n,) [cost/rad].
         lb: Lower bounds on the variables, shape (n,) [rad].
@@ -112,9 +113,9 @@ class BoxQP:
         self.h: np.ndarray | None = None
         self.A: np.ndarray | None = None
         self.b: np.ndarray | None = None
-        self.H = np.zeros((n, n))
+        self.Hf = np.zeros((n + 1, n))  # H's rows, then f: both C-contiguous views
+        self.H, self.f = self.Hf[:n], self.Hf[n]
         self.H_diag = self.H.reshape(-1)[:: n + 1]
-        self.f = np.zeros(n)
         self.lb = np.full(n, -INF)
         self.ub = np.full(n, INF)
         self.x = np.zeros(n)

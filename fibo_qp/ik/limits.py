@@ -46,6 +46,8 @@ class Bounds:
         self.model, self.nv = model, model.nv
         self._default: mink.ConfigurationLimit | None = None
         self._memo: dict[int, tuple[Any, ...]] = {}
+        self._plans: dict[tuple[mink.Limit, ...], list[Any]] = {}
+        self._all_dofs = list(range(model.nv))
         self.lb: list[float] = [-INF] * model.nv
         self.ub: list[float] = [INF] * model.nv
         self.velocity_lb: list[float] = list(self.lb)
@@ -78,6 +80,33 @@ class Bounds:
         self._memo[id(limit)] = (limit, kind)
         return kind
 
+    def _plan(self, limits: Sequence[mink.Limit]) -> list[Any]:
+        """[range kinds, velocity kinds, other limits, {dt: velocity box}] of ``limits``, memoised on them."""
+        key = tuple(limits)
+        plan = self._plans.get(key)
+        if plan is None:
+            kinds = [(limit, self._recognise(limit)) for limit in limits]
+            ranges = [(limit, k) for limit, k in kinds if k[0] == "range"]
+            velocities = [k for _, k in kinds if k[0] == "velocity"]
+            others = [limit for limit, k in kinds if k[0] == "other"]
+            if len(self._plans) > 64:
+                self._plans.clear()
+            plan = self._plans[key] = [ranges, velocities, others, {}]
+        return plan
+
+    def _velocity_box(self, velocities: list[tuple[Any, ...]], dt: float) -> tuple[list[float], list[float]]:
+        """The velocity limits' box at ``dt`` [s]: ±dt·q̇_max as mink computes it."""
+        nv = self.nv
+        vlb, vub = [-INF] * nv, [INF] * nv
+        for _, dofs, vmax in velocities:
+            for i, v in zip(dofs, vmax, strict=True):
+                u = dt * v
+                if u < vub[i]:
+                    vub[i] = u
+                if -u > vlb[i]:
+                    vlb[i] = -u
+        return vlb, vub
+
     def assemble(self, configuration: mink.Configuration, limits: Sequence[mink.Limit], dt: float, qp: BoxQP) -> None:
         """Write the box of ``limits`` into ``qp.lb``, ``qp.ub`` and the other limits' rows into ``qp.G``, ``qp.h``.
 
@@ -87,45 +116,42 @@ class Bounds:
             dt: Control period [s].
             qp: The QP to write into.
         """
-        nv = self.nv
-        lb, ub = [-INF] * nv, [INF] * nv
-        vlb, vub = [-INF] * nv, [INF] * nv
-        q: list[float] | None = None
-        G_list: list[np.ndarray] = []
-        h_list: list[np.ndarray] = []
-        for limit in limits:
-            kind = self._recognise(limit)
-            if kind[0] == "range":
-                if q is None:
-                    q = configuration.data.qpos.tolist()
-                _, dofs, qadr, lower, upper = kind
-                g = limit.gain  # type: ignore[attr-defined]
+        ranges, velocities, others, boxes = self._plan(limits)
+        box = boxes.get(dt)
+        if box is None:
+            if len(boxes) > 8:
+                boxes.clear()
+            box = boxes[dt] = self._velocity_box(velocities, dt)
+        vlb, vub = box
+        lb, ub = vlb, vub
+        if ranges:
+            q = configuration.data.qpos.tolist()
+            for limit, (_, dofs, qadr, lower, upper) in ranges:
+                g = limit.gain
+                if dofs == self._all_dofs and qadr == dofs:  # the usual case: every joint, in order
+                    ub = [u if u < g * (hi - x) else g * (hi - x) for u, hi, x in zip(ub, upper, q, strict=True)]
+                    lb = [v if v > -(g * (x - lo)) else -(g * (x - lo)) for v, lo, x in zip(lb, lower, q, strict=True)]
+                    continue
+                ub, lb = list(ub), list(lb)
                 for i, a, lo, hi in zip(dofs, qadr, lower, upper, strict=True):
                     x = q[a]
-                    u = g * (hi - x)
-                    lo_b = -(g * (x - lo))
+                    u, v = g * (hi - x), -(g * (x - lo))
                     if u < ub[i]:
                         ub[i] = u
-                    if lo_b > lb[i]:
-                        lb[i] = lo_b
-            elif kind[0] == "velocity":
-                for i, v in zip(kind[1], kind[2], strict=True):
-                    u = dt * v
-                    if u < vub[i]:
-                        vub[i] = u
-                    if -u > vlb[i]:
-                        vlb[i] = -u
-            else:
-                inequality = limit.compute_qp_inequalities(configuration, dt)
-                if not inequality.inactive:
-                    assert inequality.G is not None and inequality.h is not None
-                    G_list.append(inequality.G)
-                    h_list.append(inequality.h)
-        self.ub = [u if u < v else v for u, v in zip(ub, vub, strict=True)]
-        self.lb = [u if u > v else v for u, v in zip(lb, vlb, strict=True)]
+                    if v > lb[i]:
+                        lb[i] = v
+        self.lb, self.ub = lb, ub
         self.velocity_lb, self.velocity_ub = vlb, vub
-        qp.ub[:] = self.ub
-        qp.lb[:] = self.lb
+        qp.ub[:] = ub
+        qp.lb[:] = lb
+        G_list: list[np.ndarray] = []
+        h_list: list[np.ndarray] = []
+        for limit in others:
+            inequality = limit.compute_qp_inequalities(configuration, dt)
+            if not inequality.inactive:
+                assert inequality.G is not None and inequality.h is not None
+                G_list.append(inequality.G)
+                h_list.append(inequality.h)
         if G_list:
             qp.G, qp.h = np.ascontiguousarray(np.vstack(G_list)), np.ascontiguousarray(np.hstack(h_list))
         else:

@@ -31,43 +31,14 @@ from typing import Any
 import mink
 import mujoco
 import numpy as np
-from mink.constants import FRAME_TO_JAC_FUNC, FRAME_TO_POS_ATTR, FRAME_TO_XMAT_ATTR
 from mink.exceptions import TargetNotSet
+from mink.tasks import BaseTask
 
 from fibo_qp.ik.box_qp import BoxQP
+from fibo_qp.ik.terms import Frame, axis_term, frame_term, plane_term
 from fibo_qp.tasks import PlaneTask
 
-#: Largest quaternion difference (per component) under which a frame task's target attitude counts as the
-#: frame's own: a rotation error below ~2e-12 rad, whose effect on the step is below 1e-11 of it.
-SAME_ATTITUDE = 1e-12
-
-
-class _Frame:
-    """One frame's shared Jacobian, views of its pose and scratch for its K and g."""
-
-    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, frame_type: str, frame_id: int):
-        nv = model.nv
-        self.model, self.data, self.frame_id = model, data, frame_id
-        self.jac_func = FRAME_TO_JAC_FUNC[frame_type]
-        self.pos = getattr(data, FRAME_TO_POS_ATTR[frame_type])[frame_id]
-        self.xmat = getattr(data, FRAME_TO_XMAT_ATTR[frame_type])[frame_id]
-        self.jac = np.zeros((6, nv))
-        self.jacp = np.zeros((3, nv))
-        self.jacp_t = self.jacp.T
-        self.jac_t = self.jac.T
-        self.K6, self.K3 = np.zeros((6, 6)), np.zeros((3, 3))
-        self.KJ6, self.KJ3 = np.zeros((6, nv)), np.zeros((3, nv))
-        self.g6, self.g3 = np.zeros(6), np.zeros(3)
-        self.quat = np.zeros(4)
-        self.K: list[float] = [0.0] * 36
-        self.g: list[float] = [0.0] * 6
-        self.turns = False  # whether any task weighs the rotation rows
-
-    def start(self) -> None:
-        """Zero K and g for a new assembly."""
-        self.K = [0.0] * 36
-        self.g = [0.0] * 6
-        self.turns = False  # whether any task weighs the rotation rows
+FRAME, PLANE, AXIS, POSTURE, OTHER = range(5)
 
 
 class Objective:
@@ -75,6 +46,9 @@ class Objective:
 
     Args:
         configuration: The mink configuration the tasks are evaluated at.
+
+    Attributes:
+        fallback_tasks: How many tasks the last :meth:`assemble` left to mink's own assembly.
     """
 
     def __init__(self, configuration: mink.Configuration):
@@ -84,224 +58,110 @@ class Objective:
         hinge_slide = (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)
         #: Whether qpos and dof addresses coincide and q ⊖ q* = q − q* (hinge and slide joints only).
         self.flat = model.nq == model.nv and all(int(t) in hinge_slide for t in model.jnt_type)
-        self._frames: dict[tuple[Any, str], _Frame] = {}
-        self._plans: dict[tuple[mink.BaseTask, ...], list[tuple[Any, Any]]] = {}
-        #: Tasks that the last :meth:`assemble` left to mink's own assembly.
+        self._frames: dict[tuple[Any, str], Frame] = {}
+        self._plans: dict[tuple[BaseTask, ...], tuple[list[tuple[int, Any, Any]], list[Frame]]] = {}
+        self._posture: dict[int, tuple[Any, ...]] = {}
+        self._tmp = np.zeros((self.nv + 1, self.nv))
         self.fallback_tasks = 0
-        self._tmp = np.zeros((self.nv, self.nv))
-        self._tmp_f = np.zeros(self.nv)
-        self._diag = np.zeros(self.nv)
 
-    def _frame(self, name: Any, frame_type: str) -> _Frame:
+    def _frame(self, name: Any, frame_type: str) -> Frame:
         key = (name, frame_type)
         frame = self._frames.get(key)
         if frame is None:
             frame_id = self.configuration._resolve_frame_id(name, frame_type)
-            frame = self._frames[key] = _Frame(self.model, self.data, frame_type, frame_id)
+            frame = self._frames[key] = Frame(self.model, self.data, frame_type, frame_id)
         return frame
 
-    def _plan(self, tasks: Sequence[mink.BaseTask]) -> list[tuple[Any, Any]]:
-        """(handler, (task, frame)) per task, memoised on the tasks (tasks compare by identity)."""
+    def _plan(self, tasks: Sequence[BaseTask]) -> tuple[list[tuple[int, Any, Any]], list[Frame]]:
+        """(kind, task, frame) per task and the frames they use, memoised on the tasks (compared by identity)."""
         key = tuple(tasks)
-        plan = self._plans.get(key)
-        if plan is None:
-            plan = []
+        memo = self._plans.get(key)
+        if memo is None:
+            plan: list[tuple[int, Any, Any]] = []
+            kinds = {mink.FrameTask: FRAME, PlaneTask: PLANE, mink.AxisAlignTask: AXIS}
             for task in tasks:
-                kind = type(task)
-                if kind is mink.FrameTask:
-                    plan.append((self._frame_task, (task, self._frame(task.frame_name, task.frame_type))))
-                elif kind is PlaneTask:
-                    plan.append((self._plane_task, (task, self._frame(task.frame_name, task.frame_type))))
-                elif kind is mink.AxisAlignTask:
-                    plan.append((self._axis_task, (task, self._frame(task.frame_name, task.frame_type))))
-                elif kind is mink.PostureTask and self.flat:
-                    plan.append((self._posture_task, (task, None)))
+                kind = kinds.get(type(task), OTHER)
+                if kind != OTHER:
+                    plan.append((kind, task, self._frame(task.frame_name, task.frame_type)))  # type: ignore[attr-defined]
+                elif type(task) is mink.PostureTask and self.flat:
+                    plan.append((POSTURE, task, None))
                 else:
-                    plan.append((self._other_task, (task, None)))
+                    plan.append((OTHER, task, None))
+            frames: list[Frame] = []
+            for _, _, frame in plan:
+                if frame is not None and frame not in frames:
+                    frames.append(frame)
             if len(self._plans) > 64:
                 self._plans.clear()
-            self._plans[key] = plan
-        return plan
+            memo = self._plans[key] = (plan, frames)
+        return memo
 
-    def assemble(self, tasks: Sequence[mink.BaseTask], damping: float, qp: BoxQP) -> None:
+    def assemble(self, tasks: Sequence[BaseTask], damping: float, qp: BoxQP) -> None:
         """Write H and f of ``tasks`` at the configuration's current q into ``qp.H`` and ``qp.f``."""
-        plan = self._plan(tasks)
-        frames: list[_Frame] = []
-        self._mu = damping
-        self._rows: list[tuple[np.ndarray, np.ndarray]] = []
-        self._dense: list[tuple[np.ndarray, np.ndarray]] = []
-        self._post_h: list[float] | None = None
-        self.fallback_tasks = 0
-        for handler, (task, frame) in plan:
-            if frame is not None and frame not in frames:
-                frame.start()
-                frames.append(frame)
-            handler(task, frame)
-        H, f = qp.H, qp.f
+        plan, frames = self._plan(tasks)
+        for frame in frames:
+            frame.start()
+        mu = damping
+        rows: list[tuple[np.ndarray, np.ndarray]] = []
+        dense: list[tuple[np.ndarray, np.ndarray]] = []
+        post: list[tuple[np.ndarray, np.ndarray]] = []
+        fallback = 0
+        for kind, task, frame in plan:
+            if kind == FRAME:
+                m = frame_term(task, frame)
+                if m is not None:
+                    mu += m
+                    continue
+            elif kind == PLANE:
+                mu += plane_term(task, frame)
+                continue
+            elif kind == AXIS:
+                mu += axis_term(task, frame)
+                continue
+            elif kind == POSTURE:
+                mu += self._posture_term(task, post)
+                continue
+            fallback += 1  # mink's own assembly: the task's weighted residual, or its dense objective
+            residual = task.compute_qp_residual(self.configuration)
+            if residual is None:
+                dense.append(tuple(task.compute_qp_objective(self.configuration)))
+            else:
+                rows.append((residual[0], residual[1]))
+                mu += residual[2]
+        self.fallback_tasks = fallback
+        Hf, H, f = qp.Hf, qp.H, qp.f
         first = True
         for frame in frames:
-            self._add_frame(frame, H, f, first)
+            frame.add_to(Hf, self._tmp, first)
             first = False
         if first:
-            H.fill(0.0)
-            f.fill(0.0)
-        if self._rows:
-            W = np.vstack([w for w, _ in self._rows])
-            we = np.concatenate([e for _, e in self._rows])
+            Hf.fill(0.0)
+        if rows:
+            W = np.vstack([w for w, _ in rows])
+            we = np.concatenate([e for _, e in rows])
             H += W.T @ W
             f -= we @ W
-        if self._post_h is not None:
-            post_h, post_f = self._post_h, self._post_f
-            qp.H_diag += [h + self._mu for h in post_h]
-            f += post_f
-        else:
-            qp.H_diag += self._mu
-        for H_task, c_task in self._dense:
+        diag = qp.H_diag
+        for c2, pf in post:
+            diag += c2
+            f += pf
+        diag += mu
+        for H_task, c_task in dense:
             H += H_task
             f += c_task
 
-    def _add_frame(self, frame: _Frame, H: np.ndarray, f: np.ndarray, first: bool) -> None:
-        """H += JᵀKJ, f += Jᵀg for one frame (written, not added, when ``first``)."""
-        model, data = self.model, self.data
-        if frame.turns:
-            frame.jac_func(model, data, frame.jac[:3], frame.jac[3:], frame.frame_id)
-            J, JT, K, KJ, g = frame.jac, frame.jac_t, frame.K6, frame.KJ6, frame.g6
-            K.reshape(-1)[:] = frame.K
-            g[:] = frame.g
-        else:
-            frame.jac_func(model, data, frame.jacp, None, frame.frame_id)
-            J, JT, K, KJ, g = frame.jacp, frame.jacp_t, frame.K3, frame.KJ3, frame.g3
-            Kl = frame.K
-            K.reshape(-1)[:] = Kl[0:3] + Kl[6:9] + Kl[12:15]
-            g[:] = frame.g[:3]
-        np.dot(K, J, out=KJ)
-        if first:
-            np.dot(JT, KJ, out=H)
-            np.dot(g, J, out=f)
-        else:
-            np.dot(JT, KJ, out=self._tmp)
-            H += self._tmp
-            np.dot(g, J, out=self._tmp_f)
-            f += self._tmp_f
-
-    # -- the recognised tasks ---------------------------------------------------------------------------------
-
-    def _frame_task(self, task: mink.FrameTask, frame: _Frame) -> None:
-        target = task.transform_target_to_world
-        if target is None:
-            raise TargetNotSet(task.__class__.__name__)
-        c = task.cost.tolist()
-        t = target.wxyz_xyz.tolist()
-        mujoco.mju_mat2Quat(frame.quat, frame.xmat)
-        w = frame.quat.tolist()
-        same = max(abs(t[0] - w[0]), abs(t[1] - w[1]), abs(t[2] - w[2]), abs(t[3] - w[3])) <= SAME_ATTITUDE or (
-            max(abs(t[0] + w[0]), abs(t[1] + w[1]), abs(t[2] + w[2]), abs(t[3] + w[3])) <= SAME_ATTITUDE
-        )
-        if not (same and c[0] == c[1] == c[2] and c[3] == c[4] == c[5]):
-            self._other_task(task, None)
-            return
-        p = frame.pos.tolist()
-        a = task.gain
-        cp2, cr2 = c[0] * c[0], c[3] * c[3]
-        d = (p[0] - t[4], p[1] - t[5], p[2] - t[6])
-        K, g = frame.K, frame.g
-        K[0] += cp2
-        K[7] += cp2
-        K[14] += cp2
-        if cr2 != 0.0:
-            K[21] += cr2
-            K[28] += cr2
-            K[35] += cr2
-            frame.turns = True
-        s = a * cp2
-        g[0] += s * d[0]
-        g[1] += s * d[1]
-        g[2] += s * d[2]
-        if task.lm_damping:
-            self._mu += task.lm_damping * s * a * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
-
-    def _plane_task(self, task: PlaneTask, frame: _Frame) -> None:
-        n = task.normal
-        if n is None:
-            raise TargetNotSet(task.__class__.__name__)
-        nx, ny, nz = n.tolist()
-        p = frame.pos.tolist()
-        e = nx * p[0] + ny * p[1] + nz * p[2] - task.offset - task.target_distance
-        c2 = float(task.cost[0]) ** 2
-        K, g = frame.K, frame.g
-        K[0] += c2 * nx * nx
-        K[1] += c2 * nx * ny
-        K[2] += c2 * nx * nz
-        K[6] += c2 * ny * nx
-        K[7] += c2 * ny * ny
-        K[8] += c2 * ny * nz
-        K[12] += c2 * nz * nx
-        K[13] += c2 * nz * ny
-        K[14] += c2 * nz * nz
-        s = task.gain * c2 * e
-        g[0] += s * nx
-        g[1] += s * ny
-        g[2] += s * nz
-        if task.lm_damping:
-            self._mu += task.lm_damping * s * task.gain * e
-
-    def _axis_task(self, task: mink.AxisAlignTask, frame: _Frame) -> None:
-        t = task.target_dir
-        if t is None:
-            raise TargetNotSet(task.__class__.__name__)
-        tx, ty, tz = t.tolist()
-        R = frame.xmat.tolist()
-        a = task.axis.tolist()
-        zx = R[0] * a[0] + R[1] * a[1] + R[2] * a[2]  # z = R a, the frame's axis in the world
-        zy = R[3] * a[0] + R[4] * a[1] + R[5] * a[2]
-        zz = R[6] * a[0] + R[7] * a[1] + R[8] * a[2]
-        c2 = float(task.cost[0]) ** 2
-        if c2 == 0.0:
-            return
-        K, g = frame.K, frame.g
-        # c²(I − ttᵀ) in the rotation block (t is unit: mink normalises it)
-        K[21] += c2 * (1.0 - tx * tx)
-        K[22] -= c2 * tx * ty
-        K[23] -= c2 * tx * tz
-        K[27] -= c2 * ty * tx
-        K[28] += c2 * (1.0 - ty * ty)
-        K[29] -= c2 * ty * tz
-        K[33] -= c2 * tz * tx
-        K[34] -= c2 * tz * ty
-        K[35] += c2 * (1.0 - tz * tz)
-        s = task.gain * c2
-        g[3] += s * (ty * zz - tz * zy)  # α c² (t × z)
-        g[4] += s * (tz * zx - tx * zz)
-        g[5] += s * (tx * zy - ty * zx)
-        frame.turns = True
-        if task.lm_damping:
-            ex, ey, ez = zx - tx, zy - ty, zz - tz
-            self._mu += task.lm_damping * s * task.gain * (ex * ex + ey * ey + ez * ez)
-
-    def _posture_task(self, task: mink.PostureTask, _: None) -> None:
+    def _posture_term(self, task: mink.PostureTask, post: list[tuple[np.ndarray, np.ndarray]]) -> float:
+        """A ``PostureTask`` on hinge and slide joints: J = I, e = q − q*; appends (c², α c² e), returns μ."""
         target = task.target_q
         if target is None:
             raise TargetNotSet(task.__class__.__name__)
-        c = task.cost.tolist()
-        a = task.gain
-        c2 = [x * x for x in c]
-        e = [x - y for x, y in zip(self.data.qpos.tolist(), target.tolist(), strict=True)]
-        post_f = [a * w * x for w, x in zip(c2, e, strict=True)]
-        if self._post_h is None:
-            self._post_h, self._post_f = c2, post_f
-        else:
-            self._post_h = [x + y for x, y in zip(self._post_h, c2, strict=True)]
-            self._post_f = [x + y for x, y in zip(self._post_f, post_f, strict=True)]
-        if task.lm_damping:
-            self._mu += task.lm_damping * a * sum(w * x * x for w, x in zip(post_f, e, strict=True))
-
-    def _other_task(self, task: mink.BaseTask, _: None) -> None:
-        """mink's own assembly of a task (its weighted residual, or its dense objective)."""
-        self.fallback_tasks += 1
-        residual = task.compute_qp_residual(self.configuration)
-        if residual is None:
-            self._dense.append(tuple(task.compute_qp_objective(self.configuration)))  # type: ignore[arg-type]
-            return
-        weighted_jacobian, weighted_error, mu = residual
-        self._rows.append((weighted_jacobian, weighted_error))
-        self._mu += mu
+        cache = self._posture.get(id(task))
+        key = (task.cost.tolist(), task.gain)
+        if cache is None or cache[0] is not task or cache[1] != key:
+            c2 = task.cost * task.cost
+            cache = self._posture[id(task)] = (task, key, c2, task.gain * c2, np.zeros(self.nv), np.zeros(self.nv))
+        _, _, c2, ac2, e, pf = cache
+        np.subtract(self.data.qpos, target, out=e)  # q ⊖ q* on hinge and slide joints
+        np.multiply(ac2, e, out=pf)
+        post.append((c2, pf))
+        return task.lm_damping * task.gain * float(pf @ e) if task.lm_damping else 0.0

@@ -26,6 +26,7 @@ from typing import Any
 import mink
 import numpy as np
 from mink.exceptions import NoSolutionFound
+from mink.tasks import BaseTask
 
 from fibo_qp.ik.box_qp import BoxQP
 from fibo_qp.ik.limits import Bounds
@@ -60,7 +61,7 @@ class IKProblem:
     def build(
         self,
         qp: BoxQP,
-        tasks: Sequence[mink.BaseTask],
+        tasks: Sequence[BaseTask],
         dt: float,
         damping: float,
         limits: Sequence[mink.Limit] | None,
@@ -79,7 +80,7 @@ class IKProblem:
     def solve_dq(
         self,
         qp: BoxQP,
-        tasks: Sequence[mink.BaseTask],
+        tasks: Sequence[BaseTask],
         dt: float,
         damping: float,
         limits: Sequence[mink.Limit] | None,
@@ -108,7 +109,7 @@ def problem_for(configuration: mink.Configuration) -> IKProblem:
 
 def solve_ik(
     configuration: mink.Configuration,
-    tasks: Sequence[mink.BaseTask],
+    tasks: Sequence[BaseTask],
     dt: float,
     solver: str,
     damping: float = 1e-12,
