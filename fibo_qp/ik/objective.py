@@ -61,7 +61,7 @@ class Objective:
         self._frames: dict[tuple[Any, str], Frame] = {}
         self._plans: dict[tuple[BaseTask, ...], tuple[list[tuple[int, Any, Any]], list[Frame]]] = {}
         self._posture: dict[int, tuple[Any, ...]] = {}
-        self._tmp = np.zeros((self.nv + 1, self.nv))
+        self._layouts: dict[tuple[Any, ...], tuple[Any, ...]] = {}
         self.fallback_tasks = 0
 
     def _frame(self, name: Any, frame_type: str) -> Frame:
@@ -102,9 +102,9 @@ class Objective:
         for frame in frames:
             frame.start()
         mu = damping
-        rows: list[tuple[np.ndarray, np.ndarray]] = []
+        rows: list[tuple[np.ndarray, np.ndarray]] = []  # the other tasks' (C·J, C·α·e)
         dense: list[tuple[np.ndarray, np.ndarray]] = []
-        post: list[tuple[np.ndarray, np.ndarray]] = []
+        post: list[tuple[Any, ...]] = []
         fallback = 0
         for kind, task, frame in plan:
             if kind == FRAME:
@@ -119,49 +119,74 @@ class Objective:
                 mu += axis_term(task, frame)
                 continue
             elif kind == POSTURE:
-                mu += self._posture_term(task, post)
+                post.append(self._posture_cache(task))
                 continue
             fallback += 1  # mink's own assembly: the task's weighted residual, or its dense objective
             residual = task.compute_qp_residual(self.configuration)
             if residual is None:
                 dense.append(tuple(task.compute_qp_objective(self.configuration)))
             else:
-                rows.append((residual[0], residual[1]))
+                rows.append((residual[0], -residual[1]))  # mink's weighted error is C·(−α·e)
                 mu += residual[2]
         self.fallback_tasks = fallback
-        Hf, H, f = qp.Hf, qp.H, qp.f
-        first = True
-        for frame in frames:
-            frame.add_to(Hf, self._tmp, first)
-            first = False
-        if first:
-            Hf.fill(0.0)
-        if rows:
-            W = np.vstack([w for w, _ in rows])
-            we = np.concatenate([e for _, e in rows])
-            H += W.T @ W
-            f -= we @ W
-        diag = qp.H_diag
-        for c2, pf in post:
-            diag += c2
-            f += pf
-        diag += mu
+        if len(frames) == 1 and not rows:  # the usual case: one frame (the pen's), its rows and a posture task
+            key: tuple[Any, ...] = (len(frames[0].r), len(post))
+        else:
+            key = (tuple([len(frame.r) for frame in frames]), len(post), tuple([len(e) for _, e in rows]))
+        layout = self._layouts.get(key)
+        if layout is None:
+            layout = self._layout(key)
+        W, we, frame_blocks, post_blocks, row_blocks = layout
+        for frame, (W_block, we_block) in zip(frames, frame_blocks, strict=True):
+            frame.write(W_block, we_block)
+        qpos = self.data.qpos
+        for (task, target, c, ac, e), (W_block, we_block, held) in zip(post, post_blocks, strict=True):
+            if held[0] is not c:  # a new cost: the posture rows C·I
+                W_block[:] = np.diag(c)
+                held[0] = c
+            np.subtract(qpos, target, out=e)  # q ⊖ q* on hinge and slide joints
+            np.multiply(ac, e, out=we_block)  # C·α·e
+            if task.lm_damping:
+                mu += task.lm_damping * float(we_block @ we_block)
+        for (task_W, task_we), (W_block, we_block) in zip(rows, row_blocks, strict=True):
+            W_block[:] = task_W
+            we_block[:] = task_we
+        np.dot(W.T, W, out=qp.H)  # every task's weighted rows W = C·J, stacked: WᵀW, as mink
+        np.dot(we, W, out=qp.f)
+        qp.H_diag += mu
         for H_task, c_task in dense:
-            H += H_task
-            f += c_task
+            qp.H += H_task
+            qp.f += c_task
 
-    def _posture_term(self, task: mink.PostureTask, post: list[tuple[np.ndarray, np.ndarray]]) -> float:
-        """A ``PostureTask`` on hinge and slide joints: J = I, e = q − q*; appends (c², α c² e), returns μ."""
+    def _layout(self, key: tuple[Any, ...]) -> tuple[Any, ...]:
+        """Stacked rows W, right-hand sides, and their blocks per frame, posture task and other task."""
+        frame_rows, n_post, other_rows = ((key[0],), key[1], ()) if len(key) == 2 else key
+        nv = self.nv
+        m = sum(frame_rows) + nv * n_post + sum(other_rows)
+        W, we = np.zeros((m, nv)), np.zeros(m)
+        i, frame_blocks, post_blocks, row_blocks = 0, [], [], []
+        for k in frame_rows:
+            frame_blocks.append((W[i : i + k], we[i : i + k]))
+            i += k
+        for _ in range(n_post):
+            post_blocks.append((W[i : i + nv], we[i : i + nv], [None]))
+            i += nv
+        for k in other_rows:
+            row_blocks.append((W[i : i + k], we[i : i + k]))
+            i += k
+        if len(self._layouts) > 16:
+            self._layouts.clear()
+        layout = self._layouts[key] = (W, we, frame_blocks, post_blocks, row_blocks)
+        return layout
+
+    def _posture_cache(self, task: mink.PostureTask) -> tuple[Any, ...]:
+        """(task, q*, c, c·α, scratch) of a ``PostureTask`` on hinge and slide joints: J = I, e = q − q*."""
         target = task.target_q
         if target is None:
             raise TargetNotSet(task.__class__.__name__)
         cache = self._posture.get(id(task))
         key = (task.cost.tolist(), task.gain)
         if cache is None or cache[0] is not task or cache[1] != key:
-            c2 = task.cost * task.cost
-            cache = self._posture[id(task)] = (task, key, c2, task.gain * c2, np.zeros(self.nv), np.zeros(self.nv))
-        _, _, c2, ac2, e, pf = cache
-        np.subtract(self.data.qpos, target, out=e)  # q ⊖ q* on hinge and slide joints
-        np.multiply(ac2, e, out=pf)
-        post.append((c2, pf))
-        return task.lm_damping * task.gain * float(pf @ e) if task.lm_damping else 0.0
+            c = task.cost.copy()
+            cache = self._posture[id(task)] = (task, key, c, task.gain * c, np.zeros(self.nv))
+        return task, target, cache[2], cache[3], cache[4]

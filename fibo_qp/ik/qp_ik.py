@@ -159,6 +159,7 @@ class QPInverseKinematics:
         self.plane_task.set_plane(point, normal)
         self._plane_on = True
         assert self.plane_task.normal is not None
+        self._normal = self.plane_task.normal.tolist()
         self.set_pen_axis(-self.plane_task.normal)
 
     def clear_plane(self) -> None:
@@ -206,8 +207,8 @@ class QPInverseKinematics:
         else:
             mujoco.mju_mat2Quat(self._target_quat, self._site_xmat)
         if self._plane_on:
-            plane = self.plane_task
-            plane.target_distance = float(plane.normal @ p) - plane.offset
+            n, (x, y, z) = self._normal, (p.tolist() if isinstance(p, np.ndarray) else p)
+            self.plane_task.target_distance = n[0] * x + n[1] * y + n[2] * z - self.plane_task.offset
 
     def step(self, ref: TaskState, ref_next: TaskState, dt: float) -> JointTrajectoryPoint:
         """Joint reference for the pen reference; advances q_r by one QP step toward ``ref_next.p``.

@@ -47,6 +47,7 @@ class IKProblem:
         self.data = configuration.data
         self.objective = Objective(configuration)
         self.bounds = Bounds(configuration.model)
+        self._default = self.bounds.default_limits()
         self._qps: dict[tuple[Any, ...], BoxQP] = {}
         self.qp: BoxQP | None = None
 
@@ -69,13 +70,17 @@ class IKProblem:
     ) -> None:
         """Write mink's QP (``mink.build_ik``) at the configuration's current q into ``qp``."""
         self.objective.assemble(tasks, damping, qp)
-        self.bounds.assemble(self.configuration, self.bounds.default_limits() if limits is None else limits, dt, qp)
+        self.bounds.assemble(self.configuration, self._default if limits is None else limits, dt, qp)
         if constraints:
-            cfg = self.configuration
-            qp.A = np.ascontiguousarray(np.vstack([t.compute_jacobian(cfg) for t in constraints]))
-            qp.b = np.ascontiguousarray(np.hstack([-t.gain * t.compute_error(cfg) for t in constraints]))
+            self._equalities(qp, constraints)
         else:
             qp.A = qp.b = None
+
+    def _equalities(self, qp: BoxQP, constraints: Sequence[mink.Task]) -> None:
+        """mink's equality rows: J Δq = −α e for each constraint task."""
+        cfg = self.configuration
+        qp.A = np.ascontiguousarray(np.vstack([t.compute_jacobian(cfg) for t in constraints]))
+        qp.b = np.ascontiguousarray(np.hstack([-t.gain * t.compute_error(cfg) for t in constraints]))
 
     def solve_dq(
         self,
@@ -91,7 +96,12 @@ class IKProblem:
         Returns:
             Whether the solver found a finite solution (``qp.status`` says more).
         """
-        self.build(qp, tasks, dt, damping, limits, constraints)
+        self.objective.assemble(tasks, damping, qp)
+        self.bounds.assemble(self.configuration, self._default if limits is None else limits, dt, qp)
+        if constraints:
+            self._equalities(qp, constraints)
+        elif qp.A is not None:
+            qp.A = qp.b = None
         self.qp = qp
         return qp.solve()
 

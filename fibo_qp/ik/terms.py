@@ -3,9 +3,9 @@
 Every recognised task's rows are C·T·[J_p; J_r] with [J_p; J_r] the frame's world-aligned Jacobian and C·α·e its
 weighted error: each function below appends its rows L = C·T (6 floats each) and their right-hand sides r = C·α·e
 to the frame's lists from a few floats, and returns its Levenberg-Marquardt term μ = lm_damping·‖C α e‖² (the frame
-task returns None when its shortcut does not hold). The frame then makes B = [L·J | r] in one product and
-[H; fᵀ] += Bᵀ·(L·J) in another: a Gram product of rows, which keeps the directions that no task weighs (the pen's
-roll) at zero to rounding, as mink's own WᵀW does.
+task returns None when its shortcut does not hold). The frame then writes its rows L·J (one product) into the
+stacked rows W of all tasks, whose Gram product WᵀW keeps the directions that no task weighs (the pen's roll) at
+zero to rounding, as mink's own does.
 """
 
 from __future__ import annotations
@@ -43,41 +43,39 @@ class Frame:
         self.jac = np.zeros((6, nv))  # [J_p; J_r]
         self.jac_p, self.jac_r = self.jac[:3], self.jac[3:]
         self.jacp = np.zeros((3, nv))  # J_p alone, when no row turns the frame
-        self._buffers: dict[int, list[Any]] = {}  # by row count: L, L's first 3 columns, B, B's J part
+        self._buffers: dict[int, list[Any]] = {}  # by row count: L, its position columns, what L holds
         self.quat = np.zeros(4)
         self.normal_array: np.ndarray | None = None  # a plane task's normal, and its values
         self.normal: list[float] = []
+        self._last: list[Any] | None = None
+        self._last_m = -1
         self.start()
 
     def start(self) -> None:
-        """Clear the rows for a new assembly."""
+        """Clear the rows for a new assembly, and read the frame's position [m, world]."""
+        self.p: list[float] = self.pos.tolist()
         self.L: list[float] = []
         self.r: list[float] = []
         self.turns = False
 
-    def add_to(self, out: np.ndarray, tmp: np.ndarray, first: bool) -> None:
-        """Write (``first``) or add [(LJ)ᵀ(LJ); rᵀ(LJ)] into ``out``, shape (nv + 1, nv) (H's rows, then f)."""
+    def write(self, W: np.ndarray, r: np.ndarray) -> None:
+        """Write the rows L·J into ``W`` and their right-hand sides into ``r`` (blocks of len(self.r) rows)."""
         m = len(self.r)
-        buffers = self._buffers.get(m)
+        buffers = self._last if m == self._last_m else self._buffers.get(m)
         if buffers is None:
-            L = np.zeros((m, 6))
-            B = np.zeros((m, self.nv + 1))
-            buffers = self._buffers[m] = [L, L[:, :3], B, B[:, : self.nv], B[:, self.nv], B.T, []]
-        L, L3, B, BJ, Br, BT, held = buffers
+            buffers = self._buffers[m] = [np.zeros((m, 6)), np.zeros((m, 3)), []]
+        self._last, self._last_m = buffers, m
+        L6, L3, held = buffers
         if self.L != held:
-            L.reshape(-1)[:] = buffers[6] = self.L
+            L6.reshape(-1)[:] = buffers[2] = self.L
+            L3[:] = L6[:, :3]
         if self.turns:
             self.jac_func(self.model, self.data, self.jac_p, self.jac_r, self.frame_id)
-            np.matmul(L, self.jac, out=BJ)
+            np.matmul(L6, self.jac, out=W)
         else:
             self.jac_func(self.model, self.data, self.jacp, None, self.frame_id)
-            np.matmul(L3, self.jacp, out=BJ)
-        Br[:] = self.r
-        if first:
-            np.dot(BT, BJ, out=out)  # [LJ | r]ᵀ (LJ) = [(LJ)ᵀ(LJ); rᵀ(LJ)]
-        else:
-            np.dot(BT, BJ, out=tmp)
-            out += tmp
+            np.matmul(L3, self.jacp, out=W)
+        r[:] = self.r
 
 
 def frame_term(task: mink.FrameTask, frame: Frame) -> float | None:
@@ -94,7 +92,7 @@ def frame_term(task: mink.FrameTask, frame: Frame) -> float | None:
     )
     if not (same and c[0] == c[1] == c[2] and c[3] == c[4] == c[5]):
         return None
-    p = frame.pos.tolist()
+    p = frame.p
     cp, cr, a = c[0], c[3], task.gain
     s = a * cp
     dx, dy, dz = p[0] - t[4], p[1] - t[5], p[2] - t[6]
@@ -115,7 +113,7 @@ def plane_term(task: PlaneTask, frame: Frame) -> float:
     if n is not frame.normal_array:  # set_plane makes a new array: its values are read once
         frame.normal_array, frame.normal = n, n.tolist()
     nx, ny, nz = frame.normal
-    p = frame.pos.tolist()
+    p = frame.p
     e = nx * p[0] + ny * p[1] + nz * p[2] - task.offset - task.target_distance
     c = task.cost.tolist()[0]
     frame.L += [c * nx, c * ny, c * nz, 0.0, 0.0, 0.0]
