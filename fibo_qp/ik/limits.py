@@ -47,7 +47,8 @@ class Bounds:
         self._default: mink.ConfigurationLimit | None = None
         self._memo: dict[int, tuple[Any, ...]] = {}
         self._plans: dict[tuple[mink.Limit, ...], list[Any]] = {}
-        self._all_dofs = list(range(model.nv))
+        self._configuration: mink.Configuration | None = None
+        self._qpos = np.zeros(0)
         self.lb: list[float] = [-INF] * model.nv
         self.ub: list[float] = [INF] * model.nv
         self.velocity_lb: list[float] = list(self.lb)
@@ -60,7 +61,7 @@ class Bounds:
         return [self._default]
 
     def _recognise(self, limit: mink.Limit) -> tuple[Any, ...]:
-        """("range", dofs, qpos addresses, lower, upper), ("velocity", dofs, q̇_max) or ("other",), memoised."""
+        """("range", dofs, qpos addresses, lower, upper, full), ("velocity", dofs, q̇_max) or ("other",), memoised."""
         memo = self._memo.get(id(limit))
         if memo is not None and memo[0] is limit:
             return memo[1]
@@ -72,7 +73,8 @@ class Bounds:
             if all(int(model.jnt_type[j]) in _BOX_JOINTS for j in joints):
                 qadr = [int(model.jnt_qposadr[j]) for j in joints]
                 lower, upper = limit.lower.tolist(), limit.upper.tolist()
-                kind = ("range", dofs, qadr, [lower[a] for a in qadr], [upper[a] for a in qadr])
+                full = dofs == list(range(model.nv)) and qadr == dofs  # every joint, in order
+                kind = ("range", dofs, qadr, [lower[a] for a in qadr], [upper[a] for a in qadr], full)
         elif type(limit) is mink.VelocityLimit:
             kind = ("velocity", [int(i) for i in limit.indices], limit.limit.tolist())
         if len(self._memo) > 64:
@@ -125,10 +127,12 @@ class Bounds:
         vlb, vub = box
         lb, ub = vlb, vub
         if ranges:
-            q = configuration.data.qpos.tolist()
-            for limit, (_, dofs, qadr, lower, upper) in ranges:
+            if configuration is not self._configuration:
+                self._configuration, self._qpos = configuration, configuration.data.qpos
+            q = self._qpos.tolist()
+            for limit, (_, dofs, qadr, lower, upper, full) in ranges:
                 g = limit.gain
-                if dofs == self._all_dofs and qadr == dofs:  # the usual case: every joint, in order
+                if full:  # the usual case
                     ub = [u if u < g * (hi - x) else g * (hi - x) for u, hi, x in zip(ub, upper, q, strict=True)]
                     lb = [v if v > -(g * (x - lo)) else -(g * (x - lo)) for v, lo, x in zip(lb, lower, q, strict=True)]
                     continue

@@ -55,6 +55,7 @@ class Objective:
         model = configuration.model
         self.configuration = configuration
         self.model, self.data, self.nv = model, configuration.data, model.nv
+        self._qpos = self.data.qpos
         hinge_slide = (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)
         #: Whether qpos and dof addresses coincide and q ⊖ q* = q − q* (hinge and slide joints only).
         self.flat = model.nq == model.nv and all(int(t) in hinge_slide for t in model.jnt_type)
@@ -139,7 +140,7 @@ class Objective:
         W, we, frame_blocks, post_blocks, row_blocks = layout
         for frame, (W_block, we_block) in zip(frames, frame_blocks, strict=True):
             frame.write(W_block, we_block)
-        qpos = self.data.qpos
+        qpos = self._qpos
         for (task, target, c, ac, e), (W_block, we_block, held) in zip(post, post_blocks, strict=True):
             if held[0] is not c:  # a new cost: the posture rows C·I
                 W_block[:] = np.diag(c)

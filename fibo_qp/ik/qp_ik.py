@@ -75,6 +75,8 @@ class QPInverseKinematics:
         order = np.arange(model.nq)
         self._in_order = np.array_equal(robot.qpos_adr, order) and np.array_equal(robot.dof_adr, order)
         self.configuration = mink.Configuration(model, model.qpos0.copy())
+        self._model, self._data, self._has_equalities = model, self.configuration.data, model.neq > 0
+        self._qpos = self._data.qpos
         self.pen_task = mink.FrameTask(
             PEN_SITE, "site", position_cost=settings.position_cost, orientation_cost=settings.orientation_cost
         )
@@ -224,13 +226,21 @@ class QPInverseKinematics:
         Raises:
             IKError: The QP is infeasible or the solver failed (q_r is left unchanged).
         """
-        qpos = self.configuration.data.qpos
+        qpos = self._qpos
         q_r = qpos.copy() if self._in_order else qpos[self._qpos_adr]
         self.set_target(ref_next.p)
         dq = self._solve(dt)
         qpos += dq  # hinge and slide joints: qpos and dof addresses coincide
-        self.configuration.update()
+        self._forward()
         return JointTrajectoryPoint(q=q_r, dq=dq / dt if self._in_order else dq[self._dof_adr] / dt)
+
+    def _forward(self) -> None:
+        """The configuration's forward kinematics, as ``mink.Configuration.update`` runs it."""
+        if self._has_equalities:
+            self.configuration.update()
+        else:
+            mujoco.mj_kinematics(self._model, self._data)
+            mujoco.mj_comPos(self._model, self._data)
 
     def solve(self, dt: float) -> np.ndarray:
         """Solve the QP at the current q_r and targets, without moving q_r.

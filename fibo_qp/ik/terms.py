@@ -71,10 +71,10 @@ class Frame:
             L3[:] = L6[:, :3]
         if self.turns:
             self.jac_func(self.model, self.data, self.jac_p, self.jac_r, self.frame_id)
-            np.matmul(L6, self.jac, out=W)
+            np.dot(L6, self.jac, out=W)
         else:
             self.jac_func(self.model, self.data, self.jacp, None, self.frame_id)
-            np.matmul(L3, self.jacp, out=W)
+            np.dot(L3, self.jacp, out=W)
         r[:] = self.r
 
 
@@ -87,8 +87,9 @@ def frame_term(task: mink.FrameTask, frame: Frame) -> float | None:
     t = target.wxyz_xyz.tolist()
     mujoco.mju_mat2Quat(frame.quat, frame.xmat)
     w = frame.quat.tolist()
-    same = max(abs(t[0] - w[0]), abs(t[1] - w[1]), abs(t[2] - w[2]), abs(t[3] - w[3])) <= SAME_ATTITUDE or (
-        max(abs(t[0] + w[0]), abs(t[1] + w[1]), abs(t[2] + w[2]), abs(t[3] + w[3])) <= SAME_ATTITUDE
+    same = (t[0] == w[0] and t[1] == w[1] and t[2] == w[2] and t[3] == w[3]) or (
+        max(abs(t[0] - w[0]), abs(t[1] - w[1]), abs(t[2] - w[2]), abs(t[3] - w[3])) <= SAME_ATTITUDE
+        or max(abs(t[0] + w[0]), abs(t[1] + w[1]), abs(t[2] + w[2]), abs(t[3] + w[3])) <= SAME_ATTITUDE
     )
     if not (same and c[0] == c[1] == c[2] and c[3] == c[4] == c[5]):
         return None
