@@ -19,9 +19,11 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from fibo_qp.data import data_dir
 from fibo_qp.errors import ModelError
+from fibo_qp.limits import JointLimits
 
-MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
+MODELS_DIR = data_dir("models")  # the built-in model folders (in the package, or the checkout's models/)
 DEFAULT_ROBOT = "lab_arm"
 PEN_SITE = "pen_tip"
 
@@ -68,6 +70,13 @@ class Robot:
     acceleration_limit: np.ndarray
     pen_site_id: int
     q_home: np.ndarray
+
+    @property
+    def limits(self) -> JointLimits:
+        """The joint limits (names, velocity, acceleration, range)."""
+        return JointLimits(
+            list(self.joint_names), self.velocity_limit, self.acceleration_limit, self.q_lower, self.q_upper
+        )
 
     @property
     def nq(self) -> int:

@@ -2,8 +2,9 @@
 
 In the lab, two instances of one node run: a ``forward`` server maps ``/joint_states`` to the pen's task state (for
 the proximity detector), an ``inverse`` server maps the generator's ``/reference/task_states`` to the tracker's
-``/reference/joint_states``. Here the same: :meth:`KinematicsServer.map` takes the message its mode consumes and
-returns the one it publishes.
+``/reference/joint_states``. Here the same: :meth:`KinematicsServer.map_forward` (forward mode) and
+:meth:`KinematicsServer.map_inverse` (inverse mode) take the message their mode consumes and return the one it
+publishes.
 
 Inverse backends:
 
@@ -17,6 +18,7 @@ from typing import Protocol
 
 import numpy as np
 
+from fibo_qp.errors import ModelError
 from fibo_qp.kinematics.analytic import AnalyticKinematics
 from fibo_qp.kinematics.forward import ForwardKinematics
 from fibo_qp.messages import JointState, JointTrajectoryPoint, TaskState
@@ -33,6 +35,9 @@ class InverseBackend(Protocol):
 
     def step(self, ref: TaskState, ref_next: TaskState, dt: float) -> JointTrajectoryPoint:
         """Joint reference for the pen reference ``ref`` at t, given ``ref_next`` at t + dt [s]."""
+
+    def set_pen_axis(self, axis: np.ndarray) -> None:
+        """Hold the pen along ``axis`` (unit, world) from the next step on (a move with a pen-axis target)."""
 
 
 class AnalyticBackend:
@@ -54,6 +59,14 @@ class AnalyticBackend:
         ivk = self.kin.ivk(q_r, ref.dp)
         self.damped_steps += int(ivk.damped)
         return JointTrajectoryPoint(q=q_r, dq=ivk.dq)
+
+    def set_pen_axis(self, axis: np.ndarray) -> None:
+        """The 3-joint arm cannot orient its pen.
+
+        Raises:
+            ModelError: Always: a plan with a pen-axis target needs the ``qp`` backend.
+        """
+        raise ModelError("the analytic backend cannot hold a pen axis; use --ik qp")
 
 
 class KinematicsServer:

@@ -5,7 +5,7 @@
 - :func:`render_plots` writes ``plots.png``: joint velocities against their limits, joint and pen tracking errors,
   and the scheduler's state, over time.
 
-Ink is what CONTRACT.md calls ink: every tick at which the pen tip is within 1 mm of the plane. The path error of an
+Ink is what docs/canvas.md calls ink: every tick at which the pen tip is within 1 mm of the plane. The path error of an
 ink mark is its distance, in the plane, to the nearest point of the intended strokes (the polylines through the
 points of ``strokes.json``). Figures are drawn on matplotlib's Agg canvas without pyplot, so no display is needed.
 """
@@ -20,8 +20,10 @@ from matplotlib.colors import LinearSegmentedColormap, Normalize
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
-from fibo_qp.analysis.report import AT_LIMIT, point_to_polyline
-from fibo_qp.record.files import Strokes, Trace, ink_mask, runs
+from fibo_qp.analysis.ink import ink_mask, runs
+from fibo_qp.analysis.metrics import AT_LIMIT, point_to_polyline
+from fibo_qp.record.trace import Trace
+from fibo_qp.strokes import Strokes
 
 DPI = 120  # pixels per inch of the saved pictures
 _RED = "#d2261e"
