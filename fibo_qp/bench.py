@@ -10,9 +10,10 @@ install (:func:`fibo_qp.data.data_dir`).
 
 The JSON (docs/bench.md) holds at least ``machine``, ``step_us`` (``analytic``,
 ``qp_<solver>`` for each solver run, ``mink_solve_ik``: stock mink with daqp; each ``{"median", "p95"}`` [µs]),
-``qp_speedup_vs_mink`` (mink median / our daqp median) and ``real_time_factor`` (``qp``, ``analytic``), all from the
-same run; and the sections ``accuracy``, ``limits``, ``closed_loop``, ``scaling``, ``tick_breakdown_us`` and
-``goals``.
+``qp_speedup_vs_mink`` (mink median / our daqp median), ``qp_speedup_vs_mink_p95`` (the same for the p95s),
+``step_us_ur5e`` (our daqp step and stock mink on the 6-joint arm) and ``real_time_factor`` (``qp``,
+``analytic``), all from the same run; and the sections ``accuracy``, ``limits``, ``closed_loop``, ``scaling``,
+``tick_breakdown_us`` and ``goals``.
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ from fibo_qp.data import data_dir
 from fibo_qp.errors import FiboQPError
 
 BENCH_DIR = data_dir("benchmarks")  # the benchmark scripts (in the package, or the checkout's benchmarks/)
-PACKAGES = ("numpy", "mujoco", "mink", "daqp", "qpsolvers", "osqp", "proxsuite", "quadprog", "ruckig")
+PACKAGES = ("numpy", "mujoco", "mink", "daqp", "qpsolvers", "osqp", "proxsuite", "quadprog", "ruckig", "pin-pink")
 
 
 @dataclass(frozen=True)
@@ -58,8 +59,9 @@ BUDGETS = {"full": Budget(20000, 1000, "FIBO", 5), "tiny": Budget(300, 50, "I", 
 
 #: The issue's goals: (JSON path, comparison, value). Reported, not asserted.
 GOALS = {
-    "qp_step_median_us": (("step_us", "qp_daqp", "median"), "<=", 60.0),
-    "qp_speedup_vs_mink": (("qp_speedup_vs_mink",), ">=", 4.0),
+    "qp_step_median_us": (("step_us", "qp_daqp", "median"), "<=", 15.0),
+    "qp_speedup_vs_mink": (("qp_speedup_vs_mink",), ">=", 5.0),
+    "qp_speedup_vs_mink_p95": (("qp_speedup_vs_mink_p95",), ">=", 4.0),
     "real_time_factor_qp": (("real_time_factor", "qp"), ">=", 20.0),
     "real_time_factor_analytic": (("real_time_factor", "analytic"), ">=", 50.0),
 }
@@ -136,7 +138,20 @@ def run_bench(budget: str = "full") -> dict[str, Any]:
     result["step_us"] = step_us
     result["step_count"] = b.steps
     result["qp_speedup_vs_mink"] = step_us["mink_solve_ik"]["median"] / step_us["qp_daqp"]["median"]
+    result["qp_speedup_vs_mink_p95"] = step_us["mink_solve_ik"]["p95"] / step_us["qp_daqp"]["p95"]
     result["qp_vs_mink_by_solver"] = {k[3:]: r["vs_mink"] for k, r in steps.items() if "vs_mink" in r}
+    if "pink" not in step_us:
+        result["pink_skipped"] = "pink is not installed (pip install 'fibo_qp[bench]' or pip install pin-pink)"
+    _log(f"IK step time on the 6-joint ur5e (pen axis task), {b.steps} steps per method ...")
+    arm6 = load_benchmark("bench_ik_step").run(b.steps, ["daqp"], warmup=b.warmup, robot_name="ur5e", peers=False)
+    result["step_us_ur5e"] = {
+        "qp_daqp": {"median": arm6["qp_daqp"]["median_us"], "p95": arm6["qp_daqp"]["p95_us"]},
+        "mink_solve_ik": {
+            "median": arm6["mink_solve_ik_daqp"]["median_us"],
+            "p95": arm6["mink_solve_ik_daqp"]["p95_us"],
+        },
+    }
+    result["qp_speedup_vs_mink_ur5e"] = arm6["qp_daqp"]["vs_mink"]
 
     _log(f"accuracy, open loop on the {b.text!r} plan ...")
     result["accuracy"] = load_benchmark("bench_accuracy").run(b.text)
@@ -174,6 +189,8 @@ def _step_label(key: str) -> str:
         return "analytic IPK + IVK"
     if key == "mink_solve_ik":
         return "stock mink.solve_ik (daqp)"
+    if key == "pink":
+        return "pink.solve_ik (daqp; pen and posture tasks, no plane task)"
     if key.startswith("mink_solve_ik_"):
         return f"stock mink.solve_ik ({key[len('mink_solve_ik_') :]})"
     return f"fibo_qp QP step ({key[3:]})"
@@ -191,6 +208,13 @@ def step_table(result: dict[str, Any]) -> str:
         vs = result["qp_vs_mink_by_solver"].get(key[3:]) if key.startswith("qp_") else None
         cell = f"{vs:.1f}× faster" if vs is not None else ""
         lines.append(f"| {_step_label(key)} | {r['median']:.1f} | {r['p95']:.1f} | {r['median'] / base:.2f} | {cell} |")
+    arm6 = result.get("step_us_ur5e")
+    if arm6:
+        ratio = result["qp_speedup_vs_mink_ur5e"]
+        for key, label in (("qp_daqp", "ur5e: fibo_qp QP step (daqp)"), ("mink_solve_ik", "ur5e: stock mink.solve_ik")):
+            r = arm6[key]
+            cell = f"{ratio:.1f}× faster" if key == "qp_daqp" else ""
+            lines.append(f"| {label} | {r['median']:.1f} | {r['p95']:.1f} | {r['median'] / base:.2f} | {cell} |")
     return "\n".join(lines)
 
 
@@ -206,7 +230,8 @@ def markdown_table(result: dict[str, Any]) -> str:
         f"fibo-qp bench ({result['budget']}), {m['date']}: {m['cores']} cores, {m['cpu']}, Python {m['python']}, "
         f"mujoco {m['mujoco']}, mink {m['mink']}, daqp {m['daqp']}, numpy {m['numpy']}",
         step_table(result),
-        f"fibo_qp QP step (daqp) vs stock mink.solve_ik (daqp): **{result['qp_speedup_vs_mink']:.1f}× faster**; "
+        f"fibo_qp QP step (daqp) vs stock mink.solve_ik (daqp): **{result['qp_speedup_vs_mink']:.1f}× faster** "
+        f"(p95: {result.get('qp_speedup_vs_mink_p95', float('nan')):.1f}×); "
         f"real time with QP **{result['real_time_factor']['qp']:.1f}×**, with analytic "
         f"**{result['real_time_factor']['analytic']:.1f}×**",
         load_benchmark("bench_closed_loop").table(loop),
