@@ -59,6 +59,10 @@ class Job:
     ik_name: str
     extra: dict[str, Any] = field(default_factory=dict)
 
+    def extend_report(self, result: Any, data: dict[str, Any]) -> None:
+        """Add to the report's mapping what this kind of job reports beyond the limit report (nothing here; a run
+        of one of the lab's via-point files adds its own: :class:`~fibo_qp.planning.labjob.LabJob`)."""
+
     def drawing_strokes(self) -> Strokes:
         """What is meant to be drawn, as ``strokes.json`` holds it."""
         return Strokes(

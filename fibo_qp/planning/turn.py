@@ -107,6 +107,10 @@ class TimedTurn:
         """The pen-axis target at ``tau`` [s] (unit, world)."""
         return self.motion.axis(tau)
 
+    def joint_reference(self, tau: float) -> None:
+        """None: the IK maps the pen reference."""
+        return None
+
 
 def plan_turn(
     kind: str,
