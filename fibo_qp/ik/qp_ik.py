@@ -13,12 +13,11 @@ the :class:`~fibo_qp.tasks.PlaneTask` and, when ``axis_cost`` > 0, mink's ``Axis
 axis (the ``pen_tip`` site's z axis, :data:`PEN_AXIS`) along −n, into the canvas, leaving the roll about it free.
 It returns q̇_r = Δq / dt and advances q_r += Δq.
 
-The tasks and limits are mink objects, and each step is :func:`fibo_qp.ik.solve_ik` on them (through the
-configuration's :class:`~fibo_qp.ik.solve_ik.IKProblem`): the problem :func:`mink.solve_ik` builds
-(:meth:`QPInverseKinematics.solve_mink` solves it that way, and the tests compare at every step), assembled into
-preallocated arrays and handed to the solver directly, without mink's generic overhead
-(``benchmarks/bench_ik_step.py``). Its pen task's target attitude is the pen's current one at every step (unless
-:meth:`QPInverseKinematics.hold_attitude` holds one), so that the orientation cost only resists turning within a step.
+Each step is :func:`fibo_qp.ik.solve_ik` on these mink tasks and limits (through the configuration's
+:class:`~fibo_qp.ik.solve_ik.IKProblem`): mink's problem (:meth:`QPInverseKinematics.solve_mink` solves it with
+:func:`mink.solve_ik`; the tests compare at every step) without mink's generic overhead. The pen task's target
+attitude is the pen's current one at every step (unless :meth:`QPInverseKinematics.hold_attitude` holds one), so
+that the orientation cost only resists turning within a step.
 """
 
 from __future__ import annotations
