@@ -1,184 +1,193 @@
-"""The QP objective ½ΔqᵀHΔq + fᵀΔq of one IK step, from the tasks' errors and Jacobians.
+"""The QP objective ½ΔqᵀHΔq + fᵀΔq of one IK step, for any list of mink tasks, as ``mink.solve_ik`` builds it.
 
-Each task contributes ‖W (J Δq + e)‖² with W = diag(cost), e its error and J its Jacobian, so that::
+Each task contributes ‖C (J Δq + α e)‖² with C = diag(cost), α its gain, e its error and J its Jacobian, and a
+Levenberg-Marquardt term μ = lm_damping·‖C α e‖² on the diagonal::
 
-    H = Σ (W J)ᵀ (W J) + damping·I        f = Σ (W J)ᵀ (W e)
+    H = Σ JᵀC²J + (damping + Σ μ)·I        f = Σ α JᵀC²e
 
-(mink's ``Task.compute_qp_objective``; with a task gain α, e becomes α·e, and a Levenberg-Marquardt term
-μ = lm_damping·‖W α e‖² joins the damping). :meth:`Objective.assemble` does this for any list of tasks by calling
-their ``compute_error`` and ``compute_jacobian``. :meth:`Objective.assemble_pen` gives the same H and f for this
-IK's task set (pen ``FrameTask`` whose target attitude is the pen's current one, ``PostureTask``, ``PlaneTask``)
-from one ``mj_jacSite`` call and a handful of in-place operations:
+(mink's ``Task.compute_qp_residual`` and ``solve_ik._compute_qp_objective``). :class:`Objective` assembles the
+tasks it recognises from one world-aligned Jacobian [J_p; J_r] per frame (``mj_jacSite``, ``mj_jacBody`` or
+``mj_jacGeom``), shared by every task on that frame: each such task's rows are T·[J_p; J_r] for a small matrix T,
+so a frame's tasks add up to Jᵀ K J and Jᵀ g with K = Σ TᵀC²T (6×6, or 3×3 when no task turns the frame) and
+g = Σ α TᵀC²e, built from a few floats:
 
-- pen task: with the target attitude equal to the current one, mink's error is (Rᵀ(p* − p), 0) and its Jacobian
-  −Rᵀ[J_p; J_r] (mink's SE(3) ``jlog`` returns the identity at zero rotation error), R the site's rotation; with
-  isotropic costs, R drops out of ‖W (J Δq + e)‖;
-- posture task: e = q − q_home, J = I (hinge and slide joints);
-- plane task: e = n·(p − o) − d*, J = nᵀJ_p;
-- pen axis task (mink's ``AxisAlignTask``, the site's axis a toward the world direction t): mink's error
-  a − Rᵀt and Jacobian −[Rᵀt]ₓ Rᵀ J_r, turned by R (which leaves ‖W (J Δq + e)‖ unchanged for its scalar cost):
-  e = R a − t, J = −[t]ₓ J_r.
+- ``mink.FrameTask`` with isotropic position and orientation costs and a target attitude equal to the frame's
+  (quaternions within :data:`SAME_ATTITUDE`): mink's error is (Rᵀ(p* − p), 0) and its Jacobian −Rᵀ[J_p; J_r]
+  (mink's SE(3) ``jlog`` is the identity at zero rotation); R drops out of the isotropic costs: T = I, e = (p − p*, 0);
+- ``mink.AxisAlignTask`` (axis a of the frame toward the world direction t): mink's error a − Rᵀt and Jacobian
+  −[Rᵀt]ₓRᵀJ_r, turned by R: T = [0, −[t]ₓ], e = Ra − t, so TᵀT = [0; I − ttᵀ] and Tᵀe = [0; t × Ra];
+- :class:`~fibo_qp.tasks.PlaneTask`: T = [nᵀ, 0], e = n·p − offset − d*;
+- ``mink.PostureTask`` on a model of hinge and slide joints only: J = I, e = q − q*: a diagonal.
 
-The tests check both against ``mink.build_ik`` and ``mink.solve_ik``.
+Anything else (another task type, a subclass, a held attitude, per-axis costs, a free joint) goes through the
+task's own ``compute_qp_residual`` (or ``compute_qp_objective`` when it has no residual form), as in mink.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import mink
 import mujoco
 import numpy as np
+from mink.exceptions import TargetNotSet
+from mink.tasks import BaseTask
 
 from fibo_qp.ik.box_qp import BoxQP
+from fibo_qp.ik.terms import Frame, axis_term, frame_term, plane_term
 from fibo_qp.tasks import PlaneTask
+
+FRAME, PLANE, AXIS, POSTURE, OTHER = range(5)
 
 
 class Objective:
-    """Preallocated assembly of H and f.
+    """H and f of the IK QP for the tasks of one configuration (its model and data), into preallocated arrays.
 
     Args:
-        model: The MuJoCo model (hinge and slide joints only).
-        pen_task: The pen frame task (a site).
-        posture_task: The posture task.
-        plane_task: The plane task (on the same site as the pen task).
-        site_id: MuJoCo id of the pen site.
-        axis_task: The pen axis task (on the same site), or None.
+        configuration: The mink configuration the tasks are evaluated at.
+
+    Attributes:
+        fallback_tasks: How many tasks the last :meth:`assemble` left to mink's own assembly.
     """
 
-    def __init__(
-        self,
-        model: mujoco.MjModel,
-        pen_task: mink.FrameTask,
-        posture_task: mink.PostureTask,
-        plane_task: PlaneTask,
-        site_id: int,
-        axis_task: mink.AxisAlignTask | None = None,
-    ):
-        nv = model.nv
-        self.model = model
-        self.pen_task, self.posture_task, self.plane_task = pen_task, posture_task, plane_task
-        self.axis_task = axis_task
-        self.site_id = site_id
-        self.nv = nv
-        self._jac = np.zeros((6, nv))  # [J_p; J_r], world-aligned [m/rad; rad/rad]
-        rows = 6 + 1 + 3 + nv  # pen (position, orientation), plane, axis, posture
-        self._X = np.zeros((rows, nv + 1))  # [J | e], unweighted
-        self._X[10:, :nv] = np.eye(nv)  # posture Jacobian
-        self._w = np.zeros(rows)  # costs per row
-        self._Z = np.zeros((rows, nv + 1))  # [W J | W e]
-        self._G = np.zeros((nv + 1, nv + 1))  # ZᵀZ
-        self._skew = np.zeros((3, 3))  # −[t]ₓ of the axis target
-        self._skew_dir = np.full(3, np.nan)  # the t that ``_skew`` was made from
-        self._axis_jac = np.zeros((3, nv))  # −[t]ₓ J_r [rad/rad], scratch
-        self._axis_z = np.zeros(3)  # the pen axis z = R a (world), scratch
-        # Views, made once (a slice costs as much as a small numpy operation).
-        self._jacp, self._jacr = self._jac[:3], self._jac[3:]
-        self._X_jac, self._X_d = self._X[0:6, :nv], self._X[0:3, nv]
-        self._X_plane, self._X_posture = self._X[6, :nv], self._X[10:, nv]
-        self._X_axis, self._X_axis_e = self._X[7:10, :nv], self._X[7:10, nv]
-        self._w_pen, self._w_axis, self._w_posture = self._w[0:6], self._w[7:10], self._w[10:]
-        self._w_col = self._w[:, None]
-        self._ZT = self._Z.T
-        self._G_H, self._G_f = self._G[:nv, :nv], self._G[:nv, nv]
-        k = pen_task.k + posture_task.k + plane_task.k + (axis_task.k if axis_task is not None else 0)
-        self._W_generic = np.zeros((k, nv))
-        self._e_generic = np.zeros(k)
+    def __init__(self, configuration: mink.Configuration):
+        model = configuration.model
+        self.configuration = configuration
+        self.model, self.data, self.nv = model, configuration.data, model.nv
+        self._qpos = self.data.qpos
+        hinge_slide = (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)
+        #: Whether qpos and dof addresses coincide and q ⊖ q* = q − q* (hinge and slide joints only).
+        self.flat = model.nq == model.nv and all(int(t) in hinge_slide for t in model.jnt_type)
+        self._frames: dict[tuple[Any, str], Frame] = {}
+        self._plans: dict[tuple[BaseTask, ...], tuple[list[tuple[int, Any, Any]], list[Frame]]] = {}
+        self._posture: dict[int, tuple[Any, ...]] = {}
+        self._layouts: dict[tuple[Any, ...], tuple[Any, ...]] = {}
+        self.fallback_tasks = 0
 
-    def assemble(
-        self,
-        configuration: mink.Configuration,
-        tasks: Sequence[mink.Task],
-        damping: float,
-        qp: BoxQP,
-    ) -> None:
-        """Write H and f for ``tasks`` (any mink tasks, at most the four of this IK) into ``qp``."""
-        W, we = self._W_generic, self._e_generic
-        row, mu = 0, 0.0
-        for task in tasks:
-            k = len(task.cost)
-            np.multiply(task.cost[:, None], task.compute_jacobian(configuration), out=W[row : row + k])
-            np.multiply(task.cost, task.compute_error(configuration), out=we[row : row + k])
-            we[row : row + k] *= task.gain
-            mu += task.lm_damping * float(we[row : row + k] @ we[row : row + k])
-            row += k
-        np.dot(W[:row].T, W[:row], out=qp.H)
-        qp.H_diag += damping + mu
-        np.dot(we[:row], W[:row], out=qp.f)
+    def _frame(self, name: Any, frame_type: str) -> Frame:
+        key = (name, frame_type)
+        frame = self._frames.get(key)
+        if frame is None:
+            frame_id = self.configuration._resolve_frame_id(name, frame_type)
+            frame = self._frames[key] = Frame(self.model, self.data, frame_type, frame_id)
+        return frame
 
-    def assemble_pen(
-        self,
-        configuration: mink.Configuration,
-        plane_on: bool,
-        damping: float,
-        qp: BoxQP,
-        axis_on: bool = False,
-    ) -> None:
-        """Write H and f for the pen, posture, (if ``plane_on``) plane and (if ``axis_on``) axis tasks into ``qp``.
+    def _plan(self, tasks: Sequence[BaseTask]) -> tuple[list[tuple[int, Any, Any]], list[Frame]]:
+        """(kind, task, frame) per task and the frames they use, memoised on the tasks (compared by identity)."""
+        key = tuple(tasks)
+        memo = self._plans.get(key)
+        if memo is None:
+            plan: list[tuple[int, Any, Any]] = []
+            kinds = {mink.FrameTask: FRAME, PlaneTask: PLANE, mink.AxisAlignTask: AXIS}
+            for task in tasks:
+                kind = kinds.get(type(task), OTHER)
+                if kind != OTHER:
+                    plan.append((kind, task, self._frame(task.frame_name, task.frame_type)))  # type: ignore[attr-defined]
+                elif type(task) is mink.PostureTask and self.flat:
+                    plan.append((POSTURE, task, None))
+                else:
+                    plan.append((OTHER, task, None))
+            frames: list[Frame] = []
+            for _, _, frame in plan:
+                if frame is not None and frame not in frames:
+                    frames.append(frame)
+            if len(self._plans) > 64:
+                self._plans.clear()
+            memo = self._plans[key] = (plan, frames)
+        return memo
 
-        Valid when :meth:`applies`. With isotropic pen costs the site rotation R cancels out of every term, so the
-        weighted residual rows are, with d = p − p* [m], e_plane the plane error [m], z = R a the pen axis and t
-        its target direction (world)::
-
-            c_pos·[J_p | d]    c_rot·[J_r | 0]    c_plane·[nᵀJ_p | e_plane]    c_axis·[−[t]ₓ J_r | z − t]
-            c_posture·[I | q − q_home]
-
-        stacked as Z = [W | W e]; then ZᵀZ = [[H − damping·I, f], [fᵀ, ·]] in one product.
-        """
-        data, X = configuration.data, self._X
-        pen, posture, plane = self.pen_task, self.posture_task, self.plane_task
-        mujoco.mj_jacSite(self.model, data, self._jacp, self._jacr, self.site_id)
-        self._X_jac[:] = self._jac
-        p = data.site_xpos[self.site_id]
-        np.subtract(p, pen.transform_target_to_world.wxyz_xyz[4:], out=self._X_d)  # type: ignore[union-attr]
-        w = self._w
-        self._w_pen[:] = pen.cost
-        if plane_on:
-            normal = plane.normal
-            assert normal is not None  # plane_on only once the plane is set
-            np.dot(normal, self._jacp, out=self._X_plane)
-            X[6, -1] = float(normal @ p) - plane.offset - plane.target_distance
-            w[6] = plane.cost[0]
+    def assemble(self, tasks: Sequence[BaseTask], damping: float, qp: BoxQP) -> None:
+        """Write H and f of ``tasks`` at the configuration's current q into ``qp.H`` and ``qp.f``."""
+        plan, frames = self._plan(tasks)
+        for frame in frames:
+            frame.start()
+        mu = damping
+        rows: list[tuple[np.ndarray, np.ndarray]] = []  # the other tasks' (C·J, C·α·e)
+        dense: list[tuple[np.ndarray, np.ndarray]] = []
+        post: list[tuple[Any, ...]] = []
+        fallback = 0
+        for kind, task, frame in plan:
+            if kind == FRAME:
+                m = frame_term(task, frame)
+                if m is not None:
+                    mu += m
+                    continue
+            elif kind == PLANE:
+                mu += plane_term(task, frame)
+                continue
+            elif kind == AXIS:
+                mu += axis_term(task, frame)
+                continue
+            elif kind == POSTURE:
+                post.append(self._posture_cache(task))
+                continue
+            fallback += 1  # mink's own assembly: the task's weighted residual, or its dense objective
+            residual = task.compute_qp_residual(self.configuration)
+            if residual is None:
+                dense.append(tuple(task.compute_qp_objective(self.configuration)))
+            else:
+                rows.append((residual[0], -residual[1]))  # mink's weighted error is C·(−α·e)
+                mu += residual[2]
+        self.fallback_tasks = fallback
+        if len(frames) == 1 and not rows:  # the usual case: one frame (the pen's), its rows and a posture task
+            key: tuple[Any, ...] = (len(frames[0].r), len(post))
         else:
-            w[6] = 0.0
-        axis = self.axis_task
-        if axis_on and axis is not None:
-            t = axis.target_dir
-            assert t is not None  # axis_on only once the target is set
-            if not np.array_equal(t, self._skew_dir):
-                sk = self._skew
-                sk[0, 1], sk[0, 2], sk[1, 2] = t[2], -t[1], t[0]  # −[t]ₓ
-                sk[1, 0], sk[2, 0], sk[2, 1] = -t[2], t[1], -t[0]
-                self._skew_dir[:] = t
-            np.dot(self._skew, self._jacr, out=self._axis_jac)
-            self._X_axis[:] = self._axis_jac
-            np.dot(data.site_xmat[self.site_id].reshape(3, 3), axis.axis, out=self._axis_z)
-            np.subtract(self._axis_z, t, out=self._X_axis_e)
-            self._w_axis[:] = axis.cost
-        else:
-            self._w_axis[:] = 0.0
-        np.subtract(data.qpos, posture.target_q, out=self._X_posture)  # type: ignore[arg-type]
-        self._w_posture[:] = posture.cost
-        np.multiply(self._w_col, X, out=self._Z)
-        np.dot(self._ZT, self._Z, out=self._G)
-        qp.H[:] = self._G_H
-        qp.H_diag += damping
-        qp.f[:] = self._G_f
+            key = (tuple([len(frame.r) for frame in frames]), len(post), tuple([len(e) for _, e in rows]))
+        layout = self._layouts.get(key)
+        if layout is None:
+            layout = self._layout(key)
+        W, we, frame_blocks, post_blocks, row_blocks = layout
+        for frame, (W_block, we_block) in zip(frames, frame_blocks, strict=True):
+            frame.write(W_block, we_block)
+        qpos = self._qpos
+        for (task, target, c, ac, e), (W_block, we_block, held) in zip(post, post_blocks, strict=True):
+            if held[0] is not c:  # a new cost: the posture rows C·I
+                W_block[:] = np.diag(c)
+                held[0] = c
+            np.subtract(qpos, target, out=e)  # q ⊖ q* on hinge and slide joints
+            np.multiply(ac, e, out=we_block)  # C·α·e
+            if task.lm_damping:
+                mu += task.lm_damping * float(we_block @ we_block)
+        for (task_W, task_we), (W_block, we_block) in zip(rows, row_blocks, strict=True):
+            W_block[:] = task_W
+            we_block[:] = task_we
+        np.dot(W.T, W, out=qp.H)  # every task's weighted rows W = C·J, stacked: WᵀW, as mink
+        np.dot(we, W, out=qp.f)
+        qp.H_diag += mu
+        for H_task, c_task in dense:
+            qp.H += H_task
+            qp.f += c_task
 
-    def applies(self, held_attitude: bool) -> bool:
-        """Whether :meth:`assemble_pen` gives the same objective as :meth:`assemble` for the current tasks.
+    def _layout(self, key: tuple[Any, ...]) -> tuple[Any, ...]:
+        """Stacked rows W, right-hand sides, and their blocks per frame, posture task and other task."""
+        frame_rows, n_post, other_rows = ((key[0],), key[1], ()) if len(key) == 2 else key
+        nv = self.nv
+        m = sum(frame_rows) + nv * n_post + sum(other_rows)
+        W, we = np.zeros((m, nv)), np.zeros(m)
+        i, frame_blocks, post_blocks, row_blocks = 0, [], [], []
+        for k in frame_rows:
+            frame_blocks.append((W[i : i + k], we[i : i + k]))
+            i += k
+        for _ in range(n_post):
+            post_blocks.append((W[i : i + nv], we[i : i + nv], [None]))
+            i += nv
+        for k in other_rows:
+            row_blocks.append((W[i : i + k], we[i : i + k]))
+            i += k
+        if len(self._layouts) > 16:
+            self._layouts.clear()
+        layout = self._layouts[key] = (W, we, frame_blocks, post_blocks, row_blocks)
+        return layout
 
-        It does when the pen task's target attitude follows the pen's (not ``held_attitude``), its position and
-        orientation costs are each isotropic, and every task has gain 1 and no Levenberg-Marquardt damping.
-        """
-        if held_attitude:
-            return False
-        pen, posture, plane, axis = self.pen_task, self.posture_task, self.plane_task, self.axis_task
-        c = pen.cost.tolist()
-        return (
-            c[0] == c[1] == c[2]
-            and c[3] == c[4] == c[5]
-            and pen.gain == posture.gain == plane.gain == 1.0
-            and pen.lm_damping == posture.lm_damping == plane.lm_damping == 0.0
-            and (axis is None or (axis.gain == 1.0 and axis.lm_damping == 0.0))
-        )
+    def _posture_cache(self, task: mink.PostureTask) -> tuple[Any, ...]:
+        """(task, q*, c, c·α, scratch) of a ``PostureTask`` on hinge and slide joints: J = I, e = q − q*."""
+        target = task.target_q
+        if target is None:
+            raise TargetNotSet(task.__class__.__name__)
+        cache = self._posture.get(id(task))
+        key = (task.cost.tolist(), task.gain)
+        if cache is None or cache[0] is not task or cache[1] != key:
+            c = task.cost.copy()
+            cache = self._posture[id(task)] = (task, key, c, task.gain * c, np.zeros(self.nv))
+        return task, target, cache[2], cache[3], cache[4]
