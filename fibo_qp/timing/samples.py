@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fibo_qp.errors import FiboQPError
 from fibo_qp.timing.settings import TimingSettings
 from fibo_qp.trajectory.moves import PathLike, TrajectoryError
 
@@ -57,6 +58,50 @@ def sample_joint_path(
         TrajectoryError: The Jacobian is not square, or singular at a sample.
     """
     s = np.linspace(0.0, 1.0, samples + 1) if isinstance(samples, int) else np.asarray(samples, dtype=float)
+    try:
+        return _sample_all(path, ipk, jacobian, s)
+    except _Irregular:  # an error to report: sample by sample, so that it names the first sample at fault
+        return _sample_each(path, ipk, jacobian, s)
+
+
+class _Irregular(Exception):
+    """A sample out of reach, a Jacobian not square, or a singular one: :func:`_sample_each` says which."""
+
+
+def _sample_all(
+    path: PathLike,
+    ipk: Callable[[np.ndarray], np.ndarray],
+    jacobian: Callable[[np.ndarray], np.ndarray],
+    s: np.ndarray,
+) -> JointPathSamples:
+    """:func:`_sample_each`'s arithmetic, the 3x3 solves and products done for all samples at once."""
+    dp = np.array([path.d1(sk) for sk in s]).reshape(len(s), 3)
+    d2p = np.array([path.d2(sk) for sk in s]).reshape(len(s), 3)
+    try:
+        q = np.array([np.asarray(ipk(path.point(sk)), dtype=float) for sk in s])
+        jac = np.array([np.asarray(jacobian(qk), dtype=float) for qk in q])
+        if len(s) == 0 or jac.shape != (len(s), 3, q.shape[1]):
+            raise _Irregular
+        dq = np.linalg.solve(jac, dp[:, :, None])[:, :, 0]
+        h = _JAC_STEP / np.maximum(np.linalg.norm(dq, axis=1), 1e-300)
+        ahead = np.array([np.asarray(jacobian(x)) for x in q + h[:, None] * dq])
+        behind = np.array([np.asarray(jacobian(x)) for x in q - h[:, None] * dq])
+        jdot_dq = ((ahead - behind) @ dq[:, :, None])[:, :, 0] / (2 * h)[:, None]
+        d2q = np.linalg.solve(jac, (d2p - jdot_dq)[:, :, None])[:, :, 0]
+    except (FiboQPError, np.linalg.LinAlgError):
+        raise _Irregular from None
+    if not (np.all(np.isfinite(dq)) and np.all(np.isfinite(d2q))):
+        raise _Irregular
+    return JointPathSamples(s, q, dq, d2q, np.linalg.norm(dp, axis=1), np.linalg.norm(d2p, axis=1))
+
+
+def _sample_each(
+    path: PathLike,
+    ipk: Callable[[np.ndarray], np.ndarray],
+    jacobian: Callable[[np.ndarray], np.ndarray],
+    s: np.ndarray,
+) -> JointPathSamples:
+    """The samples one by one; raises on the first one at fault (see :func:`sample_joint_path`)."""
     q_rows, dq_rows, d2q_rows, dp_n, d2p_n = [], [], [], [], []
     for sk in s:
         p, dp, d2p = path.point(sk), path.d1(sk), path.d2(sk)

@@ -29,6 +29,7 @@ from fibo_qp.trajectory.moves import is_lengthened
 
 _END_TOL = 1e-9  # α and α̇ [1/s] (relative above 1) a piece's profile must reach its end state within
 _RUCKIG = Ruckig(1)  # offline: calculate only, no delta_time
+_INPUT = InputParameter(1)
 
 
 class ProfileError(FiboQPError):
@@ -98,6 +99,38 @@ class RuckigPiece:
         return np.concatenate([[0.0], t0 + np.cumsum(prof.t)])
 
 
+def piece_duration(s0: float, s1: float, v0: float, v1: float, limits: PieceLimits) -> float | None:
+    """The duration [s] of :func:`plan_piece`'s profile, or None where it raises: for a planner that tries many
+    limits and keeps the fastest (no error message is built for the ones that fail)."""
+    traj, _ = _calculate(s0, s1, v0, v1, limits)
+    return None if traj is None else float(traj.duration)
+
+
+def _calculate(s0: float, s1: float, v0: float, v1: float, limits: PieceLimits) -> tuple[Trajectory | None, str]:
+    """Ruckig's profile, checked to end at (s1, v1); on failure (None, why): ``why`` has one ``{}`` for the input."""
+    inp = _INPUT  # every field is set below: nothing carries over from the last call
+    inp.current_position = [s0]
+    inp.target_position = [s1]
+    inp.current_velocity = [v0]
+    inp.target_velocity = [v1]
+    inp.max_velocity = [limits.velocity]
+    inp.min_velocity = [0.0]
+    inp.max_acceleration = [limits.acceleration]
+    inp.min_acceleration = [-limits.deceleration]
+    inp.max_jerk = [limits.jerk]
+    traj = Trajectory(1)
+    try:
+        result = _RUCKIG.calculate(inp, traj)
+    except RuckigError as exc:
+        return None, f"Ruckig found no profile for {{}}: {str(exc).strip().splitlines()[0]}"
+    if result != Result.Working:
+        return None, f"Ruckig failed ({result}) for {{}}"
+    pos, vel, _ = traj.at_time(traj.duration)
+    if abs(pos[0] - s1) > _END_TOL or abs(vel[0] - v1) > _END_TOL * max(1.0, v1):
+        return None, f"Ruckig's profile for {{}} ends at α {pos[0]!r}, α̇ {vel[0]!r}"
+    return traj, ""
+
+
 def plan_piece(s0: float, s1: float, v0: float, v1: float, limits: PieceLimits) -> Trajectory:
     """Ruckig's time-optimal profile from (α, α̇, α̈) = (s0, v0, 0) to (s1, v1, 0) with 0 ≤ α̇ ≤ limits.
 
@@ -115,30 +148,11 @@ def plan_piece(s0: float, s1: float, v0: float, v1: float, limits: PieceLimits) 
         ProfileError: Ruckig finds no profile (e.g. v0 and v1 too far apart for the piece's length under its
             acceleration and jerk limits), or its profile misses the end state; ``piece`` is ``None``.
     """
-    inp = InputParameter(1)
-    inp.current_position = [s0]
-    inp.target_position = [s1]
-    inp.current_velocity = [v0]
-    inp.target_velocity = [v1]
-    inp.max_velocity = [limits.velocity]
-    inp.min_velocity = [0.0]
-    inp.max_acceleration = [limits.acceleration]
-    inp.min_acceleration = [-limits.deceleration]
-    inp.max_jerk = [limits.jerk]
-    traj = Trajectory(1)
-
-    def what() -> str:
-        return f"α {s0:.6g} → {s1:.6g} at α̇ {v0:.6g} → {v1:.6g} 1/s under {limits}"
-
-    try:
-        result = _RUCKIG.calculate(inp, traj)
-    except RuckigError as exc:
-        raise ProfileError(f"Ruckig found no profile for {what()}: {str(exc).strip().splitlines()[0]}") from None
-    if result != Result.Working:
-        raise ProfileError(f"Ruckig failed ({result}) for {what()}")
-    pos, vel, _ = traj.at_time(traj.duration)
-    if abs(pos[0] - s1) > _END_TOL or abs(vel[0] - v1) > _END_TOL * max(1.0, v1):
-        raise ProfileError(f"Ruckig's profile for {what()} ends at α {pos[0]!r}, α̇ {vel[0]!r}")
+    traj, why = _calculate(s0, s1, v0, v1, limits)
+    if traj is None:
+        what = f"α {s0:.6g} → {s1:.6g} at α̇ {v0:.6g} → {v1:.6g} 1/s under {limits}"
+        head, tail = why.split("{}", 1)
+        raise ProfileError(head + what + tail)
     return traj
 
 
