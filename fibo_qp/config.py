@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import copy
 import difflib
+import functools
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -45,7 +46,7 @@ def _installed_solvers() -> list[str]:
 
 
 def _robots() -> list[str]:
-    from fibo_qp.robot import available_robots
+    from fibo_qp.models import available_robots
 
     return available_robots()
 
@@ -116,7 +117,7 @@ def read_yaml(path: Path) -> dict[str, Any]:
     except UnicodeDecodeError:
         raise ConfigError(f"{path}: not UTF-8 text; save it as UTF-8") from None
     try:
-        data = yaml.safe_load(text)
+        data = load_yaml_text(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
@@ -129,6 +130,31 @@ def read_yaml(path: Path) -> dict[str, Any]:
             f"{path}: the top level must be a mapping of keys ('key: value' lines), not a {type(data).__name__}"
         )
     return data
+
+
+def load_yaml_text(text: str, loader: type = yaml.SafeLoader, fast: type | None = None) -> Any:
+    """``yaml.load(text, loader)``, parsed by libyaml (``fast``, default ``yaml.CSafeLoader``) where PyYAML has it.
+
+    Where the fast parser fails, the text is parsed again by ``loader`` (pure Python), so that an error is the one
+    ``loader`` raises (its message and position) whichever parser is installed.
+    """
+    fast = fast or getattr(yaml, "CSafeLoader", None)
+    if fast is not None:
+        try:
+            return yaml.load(text, Loader=fast)
+        except yaml.YAMLError:
+            pass
+    return yaml.load(text, Loader=loader)
+
+
+@functools.cache
+def _packaged_defaults() -> dict[str, Any]:
+    return read_yaml(DEFAULTS_PATH)
+
+
+def packaged_defaults() -> dict[str, Any]:
+    """The packaged defaults (``defaults.yaml``), read once per process; a new copy on each call."""
+    return copy.deepcopy(_packaged_defaults())
 
 
 def merge(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str, Any]:
@@ -234,9 +260,9 @@ def load_config(
     Raises:
         ConfigError: Any layer is invalid; the message names the layer's file.
     """
-    from fibo_qp.robot import MODELS_DIR
+    from fibo_qp.models import MODELS_DIR
 
-    defaults = read_yaml(DEFAULTS_PATH)
+    defaults = packaged_defaults()
     if isinstance(user_path, Mapping):
         user, user_source = copy.deepcopy(dict(user_path)), "config"
     else:
@@ -267,7 +293,7 @@ def commented_defaults(robot: str | None = None) -> str:
     Values that the robot folder's ``config.yaml`` sets are shown in place of the package defaults, so that the text
     is what ``fibo-qp draw --robot NAME`` starts from.
     """
-    from fibo_qp.robot import DEFAULT_ROBOT, MODELS_DIR
+    from fibo_qp.models import DEFAULT_ROBOT, MODELS_DIR
 
     robot = robot or DEFAULT_ROBOT
     path = MODELS_DIR / robot / "config.yaml"
@@ -301,4 +327,4 @@ def commented_defaults(robot: str | None = None) -> str:
 
 def default_section(name: str) -> dict[str, Any]:
     """One section of the packaged defaults (``defaults.yaml``), as a new dict."""
-    return dict(read_yaml(DEFAULTS_PATH)[name])
+    return dict(packaged_defaults()[name])

@@ -7,7 +7,10 @@ Messages say what is wrong (file, key, value) and how to fix it.
 
 from __future__ import annotations
 
-import numpy as np
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import numpy as np
 
 
 class FiboQPError(Exception):
@@ -50,6 +53,8 @@ class IKError(FiboQPError):
     """
 
     def __init__(self, message: str, q: np.ndarray, target: np.ndarray, status: str):
+        import numpy as np
+
         super().__init__(message)
         self.q = np.array(q, dtype=float)
         self.target = np.array(target, dtype=float)

@@ -21,17 +21,9 @@ import numpy as np
 
 from fibo_qp.errors import ModelError
 from fibo_qp.limits import JointLimits
+from fibo_qp.models import DEFAULT_ROBOT, MODELS_DIR, available_robots, scene_path
 
-MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
-DEFAULT_ROBOT = "lab_arm"
 PEN_SITE = "pen_tip"
-
-
-def available_robots(models_dir: Path = MODELS_DIR) -> list[str]:
-    """Names of the model folders under ``models_dir`` that hold a ``scene.xml``."""
-    if not models_dir.is_dir():
-        return []
-    return sorted(p.name for p in models_dir.iterdir() if (p / "scene.xml").is_file())
 
 
 @dataclass
@@ -95,12 +87,7 @@ class Robot:
             ModelError: The folder does not exist, or its scene lacks something listed in the module docstring.
         """
         folder = models_dir / name
-        scene = folder / "scene.xml"
-        if not scene.is_file():
-            names = ", ".join(available_robots(models_dir)) or "none"
-            raise ModelError(
-                f"unknown robot '{name}': no {scene}; available robots: {names} (choose one with --robot NAME)"
-            )
+        scene = scene_path(name, models_dir)
         try:
             model = mujoco.MjModel.from_xml_path(str(scene))
         except ValueError as exc:
@@ -177,3 +164,6 @@ class Robot:
             pen_site_id=int(pen_site_id),
             q_home=q_home,
         )
+
+
+__all__ = ["DEFAULT_ROBOT", "MODELS_DIR", "PEN_SITE", "Robot", "available_robots"]

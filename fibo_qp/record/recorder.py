@@ -79,22 +79,10 @@ def write_trace_csv(trace: Trace, path: Path) -> None:
     with Path(path).open("w", newline="") as f:
         writer = csv.writer(f, lineterminator="\n")
         writer.writerow(trace_header(trace.joint_names))
-        for i in range(len(trace.t)):
-            nums = [
-                *trace.q[i],
-                *trace.dq[i],
-                *trace.dq_cmd[i],
-                *trace.q_ref[i],
-                *trace.dq_ref[i],
-                *trace.p[i],
-                *trace.p_ref[i],
-            ]
-            assert len(nums) == 5 * n + 6
-            head = [
-                repr(float(trace.t[i])),
-                trace.state[i],
-                trace.letter[i],
-                int(trace.stroke[i]),
-                int(trace.pen_down[i]),
-            ]
-            writer.writerow(head + [repr(float(x)) for x in nums])
+        blocks = (trace.q, trace.dq, trace.dq_cmd, trace.q_ref, trace.dq_ref, trace.p, trace.p_ref)
+        nums = np.hstack([np.asarray(b, dtype=float).reshape(len(trace.t), -1) for b in blocks]).tolist()
+        assert not nums or len(nums[0]) == 5 * n + 6
+        t, stroke, pen_down = trace.t.tolist(), trace.stroke.tolist(), trace.pen_down.tolist()
+        for i, row in enumerate(nums):  # Python floats: repr gives the shortest exact text
+            head = [repr(float(t[i])), trace.state[i], trace.letter[i], int(stroke[i]), int(pen_down[i])]
+            writer.writerow(head + [repr(x) for x in row])

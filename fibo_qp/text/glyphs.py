@@ -33,6 +33,7 @@ import numpy as np
 import yaml
 
 from fibo_qp.canvas import format_value
+from fibo_qp.config import load_yaml_text
 from fibo_qp.errors import LetterError
 from fibo_qp.paths.segments import Arc
 
@@ -79,17 +80,25 @@ class Glyph:
     source: Path | None = None
 
 
-class _UniqueKeyLoader(yaml.SafeLoader):
-    """A safe YAML loader that refuses a key repeated in one mapping (PyYAML keeps the last silently)."""
+class _UniqueKeys:
+    """A safe YAML loader's mixin that refuses a key repeated in one mapping (PyYAML keeps the last silently)."""
 
     def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
         seen = set()
         for key_node, _ in node.value:
-            key = self.construct_object(key_node, deep=deep)
+            key = self.construct_object(key_node, deep=deep)  # type: ignore[attr-defined]
             if key in seen:
                 raise yaml.constructor.ConstructorError(None, None, f"duplicate key {key!r}", key_node.start_mark)
             seen.add(key)
-        return super().construct_mapping(node, deep=deep)
+        return super().construct_mapping(node, deep=deep)  # type: ignore[misc]
+
+
+class _UniqueKeyLoader(_UniqueKeys, yaml.SafeLoader):
+    """The pure-Python parser, whose errors the messages quote."""
+
+
+class _FastUniqueKeyLoader(_UniqueKeys, getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # type: ignore[misc]
+    """The same on libyaml, where PyYAML has it (a file that it refuses is parsed again by the other)."""
 
 
 def _got(value: Any) -> str:
@@ -273,7 +282,7 @@ def load_glyph(path: Path | str) -> Glyph:
         reason = exc.strerror if isinstance(exc, OSError) else "not UTF-8 text"
         raise LetterError(f"{where}: cannot read the letter file ({reason}): check the path") from None
     try:
-        data = yaml.load(text, Loader=_UniqueKeyLoader)
+        data = load_yaml_text(text, _UniqueKeyLoader, _FastUniqueKeyLoader)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark
         at = f" line {mark.line + 1}, column {mark.column + 1}:" if mark is not None else ""

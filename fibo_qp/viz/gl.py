@@ -87,6 +87,24 @@ def choose_gl_backend() -> str:
     )
 
 
+def import_mujoco_without_gl() -> None:
+    """Import MuJoCo without the GL context it picks at import time, when ``MUJOCO_GL`` is not set.
+
+    ``import mujoco`` otherwise loads GLFW, whose library search runs ``ldconfig`` and compilers in subprocesses
+    (a few tenths of a second) for a context that a run without video or viewer never uses. ``MUJOCO_GL`` is set to
+    ``disable`` for the import only; the video (:func:`offscreen` creates its own context) and the viewer (which
+    loads GLFW itself) work afterwards all the same. Nothing happens if MuJoCo is already imported or ``MUJOCO_GL``
+    is set.
+    """
+    if "mujoco" in sys.modules or os.environ.get("MUJOCO_GL", "").strip():
+        return
+    os.environ["MUJOCO_GL"] = "disable"
+    try:
+        import mujoco  # noqa: F401
+    finally:
+        del os.environ["MUJOCO_GL"]
+
+
 @contextmanager
 def offscreen(model: Any, width: int, height: int, max_geom: int) -> Iterator[tuple[Any, Any]]:
     """A GL context of the chosen backend, an ``MjvScene`` and an ``MjrContext`` on its offscreen buffer."""
