@@ -51,6 +51,9 @@ def build_parser() -> argparse.ArgumentParser:
             "--video-speed", type=float, default=1.0, metavar="X", help="video plays X times real speed (default 1)"
         )
         p.add_argument("--viewer", action="store_true", help="replay the drawing in the interactive MuJoCo viewer")
+        p.add_argument(
+            "--no-pictures", action="store_true", help="do not write drawing.png and plots.png (faster, for batches)"
+        )
 
     plan = sub.add_parser("plan", help="write the via points that 'fibo-qp draw TEXT' would execute")
     plan.add_argument("text", metavar="TEXT", help="the text to plan, e.g. FIBO")
@@ -99,10 +102,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 def cmd_config(args: argparse.Namespace) -> int:
     from fibo_qp.config import commented_defaults
-    from fibo_qp.robot import Robot
+    from fibo_qp.models import scene_path
 
     if args.robot is not None:
-        Robot.load(args.robot)  # an unknown robot is an error that lists the model folders
+        scene_path(args.robot)  # an unknown robot is an error that lists the model folders
     sys.stdout.write(commented_defaults(args.robot))
     return EXIT_OK
 
@@ -156,6 +159,10 @@ def cmd_draw(args: argparse.Namespace) -> int:
         from fibo_qp.viz.gl import choose_gl_backend
 
         choose_gl_backend()
+    elif not args.viewer:
+        from fibo_qp.viz.gl import import_mujoco_without_gl
+
+        import_mujoco_without_gl()
     if args.command == "run":
         if not args.plan.is_file():
             return _fail(f"{args.plan}: no such via-point file")
@@ -164,7 +171,7 @@ def cmd_draw(args: argparse.Namespace) -> int:
         job = prepare(args.text, args.config, args.letters, overrides)
     with Progress(total=sum(m.duration for m in job.moves), label=f"drawing {job.text!r}") as bar:
         drawing = run_job(job, progress=bar.update)
-    drawing.save(args.out, video=args.video, video_speed=args.video_speed)
+    drawing.save(args.out, pictures=not args.no_pictures, video=args.video, video_speed=args.video_speed)
     print_report(drawing.report.to_dict(), args.out)
     if args.viewer:
         from fibo_qp.viz.viewer import replay
