@@ -55,6 +55,21 @@ def build_parser() -> argparse.ArgumentParser:
             "--no-pictures", action="store_true", help="do not write drawing.png and plots.png (faster, for batches)"
         )
 
+    sweep = sub.add_parser("sweep", help="draw TEXT under every combination of config values, in parallel")
+    sweep.add_argument("text", metavar="TEXT", help="the text to draw, e.g. FIBO")
+    sweep.add_argument(
+        "--set",
+        dest="sets",
+        metavar="KEY=V1,V2,...",
+        action="append",
+        required=True,
+        help="a config key (dotted, e.g. tracker.kp) and its values in YAML; repeat for more keys",
+    )
+    sweep.add_argument("--workers", type=int, metavar="N", help="worker processes (default: the number of cores)")
+    sweep.add_argument("--config", type=Path, metavar="FILE", help="YAML merged over the defaults")
+    sweep.add_argument("--robot", metavar="NAME", help="model folder under models/ (default: lab_arm)")
+    sweep.add_argument("--out", type=Path, metavar="DIR", required=True, help="folder for sweep.csv and sweep.png")
+
     plan = sub.add_parser("plan", help="write the via points that 'fibo-qp draw TEXT' would execute")
     plan.add_argument("text", metavar="TEXT", help="the text to plan, e.g. FIBO")
     plan.add_argument("--config", type=Path, metavar="FILE", help="YAML merged over the defaults")
@@ -180,6 +195,36 @@ def cmd_draw(args: argparse.Namespace) -> int:
     return EXIT_OK if drawing.ok else EXIT_VIOLATION
 
 
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from fibo_qp.record.outputs import check_writable
+    from fibo_qp.sweep import make_sweep, run_sweep, save
+    from fibo_qp.viz.gl import import_mujoco_without_gl
+    from fibo_qp.viz.terminal import Progress
+
+    if args.workers is not None and args.workers < 1:
+        return _fail(f"--workers {args.workers}: must be a whole number >= 1")
+    if args.config is not None and not args.config.is_file():
+        return _fail(f"--config {args.config}: no such file")
+    check_writable(args.out)
+    import_mujoco_without_gl()
+    sweep = make_sweep(args.text, args.sets, args.config, args.robot)
+    combos = sweep.combinations()
+    counter = "{task.completed:.0f}/{task.total:.0f} drawn"
+    with Progress(total=len(combos), label=f"sweeping {', '.join(sweep.keys)}", counter=counter) as bar:
+        results = run_sweep(sweep, args.workers, progress=bar.update)
+    save(sweep, results, args.out)
+    failed = [(c, r) for c, r in zip(combos, results, strict=True) if isinstance(r, str)]
+    for c, r in failed:
+        shown = ", ".join(f"{k}={v!r}" for k, v in zip(sweep.keys, c, strict=True))
+        print(f"fibo-qp: {shown}: could not be drawn: {r}", file=sys.stderr)
+    bad = sum(1 for r in results if isinstance(r, dict) and not r["ok"])
+    print(
+        f"{len(combos)} combinations drawn, {len(combos) - bad - len(failed)} ok, {bad} with violations, "
+        f"{len(failed)} failed - {args.out}/sweep.csv, {args.out}/sweep.png"
+    )
+    return EXIT_OK if not bad and not failed else EXIT_VIOLATION
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
     parser = build_parser()
@@ -197,6 +242,7 @@ def main(argv: list[str] | None = None) -> int:
         "letters": cmd_letters,
         "config": cmd_config,
         "bench": cmd_bench,
+        "sweep": cmd_sweep,
     }
     try:
         return handlers[args.command](args)

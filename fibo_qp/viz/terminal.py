@@ -18,18 +18,19 @@ class Progress:
     """A progress bar over simulated time, shown only when stderr is a terminal.
 
     Args:
-        total: Planned duration of the drawing [s].
+        total: Planned duration of the drawing [s] (or the count of what is done, with ``counter``).
         label: What is being done.
+        counter: The rich text column that shows how far it got.
     """
 
-    def __init__(self, total: float, label: str):
+    def __init__(self, total: float, label: str, counter: str = "{task.completed:.1f}/{task.total:.1f} s simulated"):
         self.total = total
         self._bar: RichProgress | None = None
         if sys.stderr.isatty():
             self._bar = RichProgress(
                 TextColumn("{task.description}"),
                 BarColumn(),
-                TextColumn("{task.completed:.1f}/{task.total:.1f} s simulated"),
+                TextColumn(counter),
                 TimeElapsedColumn(),
                 console=Console(stderr=True),
                 transient=True,
@@ -48,7 +49,7 @@ class Progress:
             self._bar.stop()
 
     def update(self, t: float) -> None:
-        """Simulated time reached [s]."""
+        """Simulated time reached [s] (or the count done)."""
         if self._bar is not None:
             self._bar.update(self._task, completed=min(t, self.total))
 
