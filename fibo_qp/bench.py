@@ -4,14 +4,15 @@ The benchmarks themselves are the scripts in the repository's ``benchmarks/`` fo
 ``benchmarks/README.md``): ``bench_ik_step`` (time of one IK step: analytic, our QP step per solver, stock
 ``mink.solve_ik``), ``bench_accuracy`` (the backends on the same reference, open loop), ``bench_limits`` (what
 each does at the joint-velocity limit, beyond reach and near the stretched singular pose) and
-``bench_closed_loop`` (real-time factor of the whole drawing, and its scaling with the text's length). Like the
+``bench_closed_loop`` (real-time factor of the whole drawing, and its scaling with the text's length) and
+``bench_process`` (the whole ``fibo-qp draw`` process against its own simulation loop, three processes). Like the
 robot models (``models/``), they live beside the package, so the command runs from a source checkout.
 
 The JSON (CONTRACT.md, "Output of ``fibo-qp bench``") holds at least ``machine``, ``step_us`` (``analytic``,
 ``qp_<solver>`` for each solver run, ``mink_solve_ik``: stock mink with daqp; each ``{"median", "p95"}`` [µs]),
 ``qp_speedup_vs_mink`` (mink median / our daqp median) and ``real_time_factor`` (``qp``, ``analytic``), all from the
-same run; and the sections ``accuracy``, ``limits``, ``closed_loop``, ``scaling``, ``tick_breakdown_us`` and
-``goals``.
+same run; and the sections ``accuracy``, ``limits``, ``closed_loop``, ``scaling``, ``tick_breakdown_us``,
+``process`` and ``goals``.
 """
 
 from __future__ import annotations
@@ -44,15 +45,17 @@ class Budget:
         warmup: IK steps per method run first and dropped.
         text: Text of the accuracy and closed-loop runs (its × 4 for the scaling run).
         repeats: Closed-loop runs per backend and text (medians are reported).
+        processes: ``fibo-qp draw`` processes timed with pictures, and as many without (medians reported).
     """
 
     steps: int
     warmup: int
     text: str
     repeats: int
+    processes: int = 3
 
 
-BUDGETS = {"full": Budget(20000, 1000, "FIBO", 5), "tiny": Budget(300, 50, "I", 1)}
+BUDGETS = {"full": Budget(20000, 1000, "FIBO", 5), "tiny": Budget(300, 50, "I", 1, 1)}
 
 #: The issue's goals: (JSON path, comparison, value). Reported, not asserted.
 GOALS = {
@@ -60,6 +63,7 @@ GOALS = {
     "qp_speedup_vs_mink": (("qp_speedup_vs_mink",), ">=", 4.0),
     "real_time_factor_qp": (("real_time_factor", "qp"), ">=", 20.0),
     "real_time_factor_analytic": (("real_time_factor", "analytic"), ">=", 50.0),
+    "process_over_sim_loop": (("process", "median_ratio"), "<=", 2.5),
 }
 
 
@@ -150,9 +154,16 @@ def run_bench(budget: str = "full") -> dict[str, Any]:
     result["real_time_factor"] = {k: loop["drawing"][k]["real_time_factor"] for k in ("qp", "analytic")}
     _log(f"pen-down time against TOPP-RA, {b.text!r} (needs the optional toppra) ...")
     result["timing_vs_toppra"] = load_benchmark("bench_timing").run(b.text)
+    result["process"] = process_section(b)
     result["goals"] = goals(result)
     result["elapsed_s"] = time.perf_counter() - t_start
     return result
+
+
+def process_section(b: Budget) -> dict[str, Any]:
+    """The whole ``fibo-qp draw`` process against its simulation loop (``benchmarks/bench_process.py``)."""
+    _log(f"{b.processes} 'fibo-qp draw {b.text}' processes with pictures and {b.processes} without ...")
+    return dict(load_benchmark("bench_process").run(b.text, b.processes))
 
 
 def goals(result: dict[str, Any]) -> dict[str, dict[str, Any]]:
@@ -213,6 +224,7 @@ def markdown_table(result: dict[str, Any]) -> str:
         load_benchmark("bench_accuracy").table(result["accuracy"]),
         "Behaviour at the limits (open loop):\n\n" + load_benchmark("bench_limits").table(result["limits"]),
         load_benchmark("bench_timing").markdown(result["timing_vs_toppra"]),
+        load_benchmark("bench_process").table(result["process"]),
         "\n".join(["| goal | target | measured | met |", "|---|---|---:|---|", *goal_rows]),
     ]
     return "\n\n".join(parts) + "\n"

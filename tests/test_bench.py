@@ -125,3 +125,15 @@ def test_timing_against_toppra(result: dict[str, Any]) -> None:
     assert _positive(total["ours_s"]) and _positive(total["bound_s"])
     assert total["ratio"] == pytest.approx(total["ours_s"] / total["bound_s"])
     assert total["ratio"] >= 1.0 - 1e-6  # nothing beats the time-optimal bound with the same limits
+
+
+def test_process_against_its_sim_loop(result: dict[str, Any]) -> None:
+    """The draw processes report their wall time against their own simulation loop, with and without pictures."""
+    proc = result["process"]
+    assert len(proc["with_pictures"]) == len(proc["no_pictures"]) == proc["runs"] >= 1
+    for run in proc["with_pictures"] + proc["no_pictures"]:
+        assert _positive(run["sim_loop_s"]) and run["wall_s"] > run["sim_loop_s"]  # the loop is part of the process
+        assert run["ratio"] == pytest.approx(run["wall_s"] / run["sim_loop_s"])
+    assert proc["median_ratio"] > 1 and proc["median_ratio_no_pictures"] > 1
+    assert _positive(proc["help_s"]) and _positive(proc["config_s"])
+    assert "process_over_sim_loop" in result["goals"]
