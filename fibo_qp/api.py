@@ -17,7 +17,7 @@ from __future__ import annotations
 import json
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -29,6 +29,9 @@ from fibo_qp.record.trace import Trace
 from fibo_qp.sim.loop import SimResult
 from fibo_qp.sim.runner import simulate
 from fibo_qp.strokes import Strokes
+
+if TYPE_CHECKING:
+    from fibo_qp.viz.worker import PictureWorker
 
 ConfigArg = str | Path | Mapping[str, Any] | None
 """A config: the path of a YAML file merged over the defaults (like ``--config``), or a mapping merged alike."""
@@ -71,6 +74,7 @@ class Drawing:
         video: bool = False,
         video_speed: float = 1.0,
         progress: Callable[[str], None] | None = None,
+        picture_worker: PictureWorker | None = None,
     ) -> Path:
         """Write the outputs into ``out_dir`` (docs/outputs.md), all at once; returns the folder.
 
@@ -80,6 +84,8 @@ class Drawing:
             video: Also write ``video.mp4`` (needs offscreen OpenGL: EGL or OSMesa).
             video_speed: The video plays this many times faster than real time.
             progress: Called with the name of each file as it is written.
+            picture_worker: Draw the pictures in this worker process, while the other files are written
+                (:mod:`fibo_qp.viz.worker`; the same files).
 
         Raises:
             FiboQPError: The folder cannot be written, or the video cannot be rendered.
@@ -89,10 +95,15 @@ class Drawing:
         trace, strokes = self.result.trace, self.strokes
 
         def write(folder: Path) -> None:
+            worker = picture_worker if pictures else None
+            if worker is not None:
+                worker.submit(trace, strokes, folder)
             write_trace_csv(trace, folder / "trace.csv")
             strokes.write(folder / "strokes.json")
             (folder / "report.json").write_text(json.dumps(self.report.to_dict(), indent=2) + "\n")
-            if pictures:
+            if worker is not None:
+                worker.wait()
+            elif pictures:
                 from fibo_qp.viz.render import render_drawing, render_plots
 
                 render_drawing(trace, strokes, folder / "drawing.png")

@@ -8,6 +8,7 @@ output files left behind.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 from pathlib import Path
 from typing import Any, NoReturn
@@ -135,6 +136,9 @@ def _overrides(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def cmd_plan(args: argparse.Namespace) -> int:
+    from fibo_qp.viz.gl import import_mujoco_without_gl
+
+    import_mujoco_without_gl()  # planning renders nothing
     from fibo_qp.kinematics import ForwardKinematics
     from fibo_qp.planning.prepare import prepare
     from fibo_qp.planning.viafile import plan_document, write_plan
@@ -157,10 +161,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
 
 def cmd_draw(args: argparse.Namespace) -> int:
-    from fibo_qp.api import run_job
-    from fibo_qp.planning.prepare import prepare, prepare_plan
     from fibo_qp.record.outputs import check_writable
-    from fibo_qp.viz.terminal import Progress, print_report
 
     if args.video_speed <= 0 or args.video_speed != args.video_speed:
         return _fail(f"--video-speed {args.video_speed}: must be a number > 0")
@@ -178,15 +179,31 @@ def cmd_draw(args: argparse.Namespace) -> int:
         from fibo_qp.viz.gl import import_mujoco_without_gl
 
         import_mujoco_without_gl()
-    if args.command == "run":
-        if not args.plan.is_file():
-            return _fail(f"{args.plan}: no such via-point file")
-        job = prepare_plan(args.plan, args.config, overrides)
-    else:
-        job = prepare(args.text, args.config, args.letters, overrides)
-    with Progress(total=sum(m.duration for m in job.moves), label=f"drawing {job.text!r}") as bar:
-        drawing = run_job(job, progress=bar.update)
-    drawing.save(args.out, pictures=not args.no_pictures, video=args.video, video_speed=args.video_speed)
+    from fibo_qp.api import run_job  # MuJoCo comes with it: after MUJOCO_GL is settled
+    from fibo_qp.planning.prepare import prepare, prepare_plan
+    from fibo_qp.viz.terminal import Progress, print_report
+
+    if args.command == "run" and not args.plan.is_file():
+        return _fail(f"{args.plan}: no such via-point file")
+    with contextlib.ExitStack() as stack:
+        worker = None
+        if not args.no_pictures:  # started first: its imports overlap the planning and the simulation
+            from fibo_qp.viz.worker import PictureWorker
+
+            worker = stack.enter_context(PictureWorker())
+        if args.command == "run":
+            job = prepare_plan(args.plan, args.config, overrides)
+        else:
+            job = prepare(args.text, args.config, args.letters, overrides)
+        with Progress(total=sum(m.duration for m in job.moves), label=f"drawing {job.text!r}") as bar:
+            drawing = run_job(job, progress=bar.update)
+        drawing.save(
+            args.out,
+            pictures=not args.no_pictures,
+            video=args.video,
+            video_speed=args.video_speed,
+            picture_worker=worker,
+        )
     print_report(drawing.report.to_dict(), args.out)
     if args.viewer:
         from fibo_qp.viz.viewer import replay

@@ -32,11 +32,14 @@ class Key:
         kind: ``"float"``, ``"int"``, ``"vec3"``, ``"floats"`` (a scalar or a list of floats) or ``"str"``.
         check: ``"positive"`` (> 0), ``"nonnegative"`` (≥ 0), ``"fraction"`` (0 < x ≤ 1) or ``""``.
         choices: Allowed strings (for ``"str"``; none: any string); a callable returning them is evaluated lazily.
+        always: Strings allowed without evaluating ``choices`` (e.g. a solver that is a required dependency, so
+            that checking the default does not import every solver qpsolvers knows).
     """
 
     kind: str
     check: str = ""
     choices: tuple[str, ...] | Callable[[], list[str]] = ()
+    always: tuple[str, ...] = ()
 
 
 def _installed_solvers() -> list[str]:
@@ -64,7 +67,7 @@ SPEC: dict[str, Key] = {
     "tracker.kp": Key("floats", "positive"),
     "tracker.ki": Key("floats", "nonnegative"),
     "ik.backend": Key("str", choices=("qp", "analytic")),
-    "ik.solver": Key("str", choices=_installed_solvers),
+    "ik.solver": Key("str", choices=_installed_solvers, always=("daqp",)),
     "ik.branch": Key("str", choices=("up", "down")),
     "ik.position_cost": Key("float", "positive"),
     "ik.orientation_cost": Key("float", "nonnegative"),
@@ -206,6 +209,8 @@ def _is_number(x: Any) -> bool:
 def _check_leaf(key: str, value: Any, spec: Key, source: str) -> None:
     where = f"{source}: {key} = {value!r}"
     if spec.kind == "str":
+        if isinstance(value, str) and value in spec.always:
+            return
         choices = spec.choices() if callable(spec.choices) else list(spec.choices)
         if not isinstance(value, str):
             allowed = f", one of {', '.join(choices)}" if choices else ""

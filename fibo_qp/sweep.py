@@ -9,7 +9,7 @@ config is checked before any worker starts: an unknown key or a bad value is one
 ``DIR/sweep.csv`` has one row per combination (in the order of the product of the values): the swept keys, then
 :data:`FIGURES`, floats written as ``repr`` (full precision); a combination that cannot be drawn (its text out of
 reach, say) has ``ok`` False and empty figures. ``DIR/sweep.png`` plots every figure against the swept values
-(:mod:`fibo_qp.viz.sweep_plot`). Format: docs/sweep.md.
+(:mod:`fibo_qp.viz.sweep_plot`). Formats: docs/sweep.md.
 """
 
 from __future__ import annotations
