@@ -160,6 +160,7 @@ def _draw_one(text: str, config: dict[str, Any], robot: str | None) -> dict[str,
     out = {name: report[name] for name in FIGURES if name in report}
     out["ok"] = bool(report.ok)
     out["ik_step_us_median"] = report.ik_step_us["median"]
+    out["final_state"] = report.final_state  # for the plot: a run that did not finish has no figures to show
     return out
 
 

@@ -38,7 +38,8 @@ def render_sweep(
     results: Sequence[dict[str, Any] | str],
     path: Path,
 ) -> None:
-    """Draw ``sweep.png`` (module docstring); a combination that failed (a string in ``results``) is left out.
+    """Draw ``sweep.png`` (module docstring); a combination that could not be drawn (a string in ``results``) or
+    did not finish (``final_state`` not ``DONE``: its figures cover part of the job) is left out and counted.
 
     Args:
         keys: The swept keys.
@@ -49,6 +50,7 @@ def render_sweep(
     import matplotlib
 
     matplotlib.use("Agg")
+    results = [r if isinstance(r, dict) and r.get("final_state", "DONE") == "DONE" else "" for r in results]
     import matplotlib.pyplot as plt
 
     first = list(dict.fromkeys(c[0] for c in combinations))  # the x values, in order
@@ -89,7 +91,7 @@ def render_sweep(
         handles, labels = axes.flat[0].get_legend_handles_labels()
         fig.legend(handles, labels, loc="center left", bbox_to_anchor=(1.0, 0.5), fontsize=8, title=", ".join(keys[1:]))
     failed = sum(1 for r in results if isinstance(r, str))
-    note = f" ({failed} of {len(results)} could not be drawn)" if failed else ""
+    note = f" ({failed} of {len(results)} did not finish, left out)" if failed else ""
     fig.suptitle(f"sweep of {', '.join(keys)}: {len(results)} combinations{note}", fontsize=11)
     fig.tight_layout()
     fig.savefig(path, dpi=90, bbox_inches="tight")
