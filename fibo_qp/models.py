@@ -8,9 +8,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from fibo_qp.data import data_dir
 from fibo_qp.errors import ModelError
 
-MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
+MODELS_DIR = data_dir("models")  # the built-in model folders (in the package, or the checkout's models/)
 DEFAULT_ROBOT = "lab_arm"
 
 

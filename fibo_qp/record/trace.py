@@ -116,7 +116,7 @@ def read_trace(path: str | Path) -> Trace:
     """Read a ``trace.csv``.
 
     Raises:
-        TraceFormatError: The header does not have the contract's columns, or a value is not a number.
+        TraceFormatError: The header does not have the columns of docs/outputs.md, or a value is not a number.
     """
     path = Path(path)
     with path.open(newline="") as f:
