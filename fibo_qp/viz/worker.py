@@ -23,13 +23,10 @@ class PictureError(FiboQPError):
 
 
 def _serve(conn: Any) -> None:
-    """The worker: import the renderer, then draw the pictures of one run (or stop on ``None``)."""
+    """The worker: import the renderer, then draw the pictures of one run."""
     from fibo_qp.viz.render import render_drawing, render_plots
 
-    job = conn.recv()
-    if job is None:
-        return
-    trace, strokes, folder = job
+    trace, strokes, folder = conn.recv()
     try:
         render_drawing(trace, strokes, Path(folder) / "drawing.png")
         render_plots(trace, strokes, Path(folder) / "plots.png")
@@ -51,12 +48,14 @@ class PictureWorker:
         self._process = context.Process(target=_serve, args=(child,), daemon=True, name="fibo-qp pictures")
         self._process.start()
         child.close()
-        self._submitted = False
+        self._done = False
 
     def submit(self, trace: Any, strokes: Any, folder: Path) -> None:
-        """Start drawing the pictures of ``trace`` and ``strokes`` into ``folder``."""
-        self._conn.send((trace, strokes, str(folder)))
-        self._submitted = True
+        """Start drawing the pictures of ``trace`` and ``strokes`` into ``folder`` (a dead worker: see :meth:`wait`)."""
+        try:
+            self._conn.send((trace, strokes, str(folder)))
+        except OSError:  # the worker is gone (its import failed, or it was killed): wait() says so
+            pass
 
     def wait(self) -> None:
         """Wait until both pictures are written.
@@ -66,22 +65,17 @@ class PictureWorker:
         """
         try:
             answer = self._conn.recv()
-        except EOFError:
+        except (EOFError, OSError):
             answer = f"the picture process ended (exit code {self._process.exitcode})"
-        if answer != "ok":
+        self._done = answer == "ok"
+        if not self._done:
             raise PictureError(f"drawing.png, plots.png: {answer}")
 
     def close(self) -> None:
-        """Stop the worker (at once if nothing was submitted)."""
-        if not self._submitted and self._process.is_alive():
-            try:
-                self._conn.send(None)
-            except (BrokenPipeError, OSError):
-                pass
-        self._process.join(timeout=10)
-        if self._process.is_alive():
+        """Stop the worker: at once unless it has finished (the run failed before or while it drew)."""
+        if not self._done:
             self._process.terminate()
-            self._process.join()
+        self._process.join()
         self._conn.close()
 
     def __enter__(self) -> PictureWorker:
