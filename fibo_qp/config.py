@@ -19,6 +19,7 @@ from typing import Any
 import yaml
 
 from fibo_qp.errors import ConfigError
+from fibo_qp.yaml_text import load_yaml_text
 
 DEFAULTS_PATH = Path(__file__).resolve().parent / "defaults.yaml"
 
@@ -133,21 +134,6 @@ def read_yaml(path: Path) -> dict[str, Any]:
             f"{path}: the top level must be a mapping of keys ('key: value' lines), not a {type(data).__name__}"
         )
     return data
-
-
-def load_yaml_text(text: str, loader: type = yaml.SafeLoader, fast: type | None = None) -> Any:
-    """``yaml.load(text, loader)``, parsed by libyaml (``fast``, default ``yaml.CSafeLoader``) where PyYAML has it.
-
-    Where the fast parser fails, the text is parsed again by ``loader`` (pure Python), so that an error is the one
-    ``loader`` raises (its message and position) whichever parser is installed.
-    """
-    fast = fast or getattr(yaml, "CSafeLoader", None)
-    if fast is not None:
-        try:
-            return yaml.load(text, Loader=fast)
-        except yaml.YAMLError:
-            pass
-    return yaml.load(text, Loader=loader)
 
 
 @functools.cache

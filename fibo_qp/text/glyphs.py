@@ -33,10 +33,10 @@ import numpy as np
 import yaml
 
 from fibo_qp.canvas import format_value
-from fibo_qp.config import load_yaml_text
 from fibo_qp.data import data_dir
 from fibo_qp.errors import LetterError
 from fibo_qp.paths.segments import Arc
+from fibo_qp.yaml_text import load_yaml_text
 
 LETTERS_DIR = data_dir("letters")  # the built-in glyphs (in the package, or the checkout's letters/)
 POINT_TOLERANCE = 1e-6  # glyph points closer than this are the same point [cap heights]

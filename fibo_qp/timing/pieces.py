@@ -37,6 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fibo_qp.timing.box import TINY, Box, Lines, linspace_list
 from fibo_qp.trajectory.chained import PieceLimits, ProfileError, piece_duration
 
 ON_LIMIT = 0.95
@@ -47,7 +48,7 @@ RAMP_LEVELS = (0.3, 0.5, 0.7, 0.85, 0.95)
 """Fractions of a ramp's peak √x* where it may be cut."""
 _CANDIDATES = 12  # V candidates per piece above the lowest
 _SLACK = 1e-7  # relative length a piece keeps in hand in the join passes
-_TINY = 1e-6  # path parameter: shorter intervals are join pairs, shorter pieces are not made
+_TINY = TINY  # path parameter: shorter intervals are join pairs, shorter pieces are not made
 _GAIN = 1e-4  # [s] a cut is kept, or dropped, when that saves more than this
 _LOWER = 0.99  # factor on the join velocities of a piece Ruckig rejects
 _RETRIES = 40
@@ -72,75 +73,6 @@ class PiecePlan:
     duration: float
 
 
-def _linspace(start: float, stop: float, num: int) -> list[float]:
-    """``np.linspace(start, stop, num).tolist()`` to the last bit (start + i·step, the end exactly ``stop``), without
-    numpy's per-call cost: it runs thousands of times on a few points."""
-    step = (stop - start) / (num - 1)
-    if step == 0.0:  # numpy's other branch (a span too small to step)
-        return np.linspace(start, stop, num).tolist()
-    return [*(i * step + start for i in range(num - 1)), stop]
-
-
-def _envelope(c0: np.ndarray, c1: np.ndarray, x_top: float) -> tuple[np.ndarray, np.ndarray]:
-    """The lines c0 − c1·x that can be the lowest somewhere on [0, x_top]: drops those that lie above another one at
-    both ends (then above it all along), the others tested against the lowest lines at five points."""
-    if c0.size <= 8:
-        return c0, c1
-    ends = c0 - c1 * x_top
-    xs = np.array(_linspace(0.0, x_top, 5))
-    lowest = (c0[None, :] - c1[None, :] * xs[:, None]).argmin(axis=1)  # (5,): the lowest line at each point
-    above = (c0[None, :] < c0[lowest][:, None]) | (ends[None, :] < ends[lowest][:, None])  # (5, m)
-    keep = np.ones(c0.size, dtype=bool)
-    for row, j in zip(above, lowest, strict=True):
-        keep &= row
-        keep[j] = True
-    return c0[keep], c1[keep]
-
-
-class _Lines:
-    """The rows of every grid point as the lines of the box (module docstring), computed once for all pieces.
-
-    Per grid point k and row: A ≤ ua − ub·V² where a > 0, D ≤ da − db·V² where a < 0; and ``x_top[k]``, the
-    largest V² at which some row of k leaves A or D no room (or x_cap, or a row on x alone, binds).
-    """
-
-    def __init__(self, rows: tuple[np.ndarray, ...]):
-        a, b, c, x_cap = rows
-        bp = np.maximum(b, 0.0)
-        self.up, self.down = a > 1e-12, a < -1e-12
-        with np.errstate(divide="ignore", invalid="ignore"):
-            self.ua, self.ub = c / a, bp / a
-            self.da, self.db = c / -a, bp / -a
-            flat = ~(self.up | self.down) & (bp > 0)
-            tops = [np.where(flat & (bp > 0), c / np.where(flat, bp, 1.0), np.inf)]
-            for mask, num, den in ((self.up, self.ua, self.ub), (self.down, self.da, self.db)):
-                pos = mask & (den > 0)
-                tops.append(np.where(pos, num / np.where(pos, den, 1.0), np.inf))
-        self.x_top = np.minimum(x_cap, np.minimum.reduce([t.min(axis=1) for t in tops]))
-
-
-class _Box:
-    """A(V) and D(V) on the grid points k0..k1 (module docstring)."""
-
-    def __init__(self, lines: _Lines, s: np.ndarray, k0: int, k1: int):
-        i0 = k0 + 1 if k1 > k0 + 1 and s[k0 + 1] - s[k0] < _TINY else k0
-        i1 = k1 - 1 if k1 - 1 > i0 and s[k1] - s[k1 - 1] < _TINY else k1
-        rng = slice(i0, i1 + 1)
-        up, down = lines.up[rng], lines.down[rng]
-        self.v_top = math.sqrt(max(float(lines.x_top[rng].min()), 0.0)) * (1.0 - 1e-6)
-        x_top = self.v_top**2
-        self.ua, self.ub = _envelope(lines.ua[rng][up], lines.ub[rng][up], x_top)
-        self.da, self.db = _envelope(lines.da[rng][down], lines.db[rng][down], x_top)
-        # The few lines left as Python floats: acc() runs in the bisections, where numpy's per-call cost dominates.
-        self._up = list(zip(self.ua.tolist(), self.ub.tolist(), strict=True))
-        self._down = list(zip(self.da.tolist(), self.db.tolist(), strict=True))
-
-    def acc(self, v: float) -> tuple[float, float]:
-        """(A, D) [1/s²] for α̇ ≤ ``v`` [1/s]."""
-        x = v * v
-        return min([u - b * x for u, b in self._up]), min([u - b * x for u, b in self._down])
-
-
 def change_distance(v0: float, v1: float, acc: float, jerk: float) -> float:
     """Least path length (α units) of a jerk-limited change of α̇ from ``v0`` to ``v1`` [1/s], α̈ = 0 at both ends.
 
@@ -159,7 +91,7 @@ def change_distance(v0: float, v1: float, acc: float, jerk: float) -> float:
     return 0.5 * (v0 + v1) * t
 
 
-def _reach(box: _Box, v_from: float, v_cap: float, length: float, jerk: float, up: bool) -> float:
+def _reach(box: Box, v_from: float, v_cap: float, length: float, jerk: float, up: bool) -> float:
     """The largest α̇ in [v_from, v_cap] [1/s] that a piece of ``length`` can change to from ``v_from`` (``up``), or
     brake from to ``v_from`` (not ``up``), at V = that α̇ (bisection: the distance grows with it, A(V) and D(V) fall).
     """
@@ -196,15 +128,15 @@ class _Planner:
         self.s, self.rows, self.jerk = s, rows, jerk
         self.v_star = np.sqrt(np.maximum(x, 0.0))
         self.v_zero = zero_acceleration_cap(rows)
-        self._lines = _Lines(rows)
-        self._boxes: dict[tuple[int, int], _Box] = {}
+        self._lines = Lines(rows)
+        self._boxes: dict[tuple[int, int], Box] = {}
         self._pieces: dict[tuple[int, int, float, float], tuple[float, PieceLimits] | None] = {}
         self._reached: dict[tuple[int, int, float, float, bool], float] = {}
 
-    def box(self, k0: int, k1: int) -> _Box:
+    def box(self, k0: int, k1: int) -> Box:
         key = (k0, k1)
         if key not in self._boxes:
-            self._boxes[key] = _Box(self._lines, self.s, k0, k1)
+            self._boxes[key] = Box(self._lines, self.s, k0, k1)
         return self._boxes[key]
 
     def join_cap(self, k: int) -> float:
@@ -228,7 +160,7 @@ class _Planner:
             box, best = self.box(k0, k1), None
             lo, hi = max(v0, v1), box.v_top
             s0, s1 = float(self.s[k0]), float(self.s[k1])
-            cands = [lo, *_linspace(lo, hi, _CANDIDATES + 1)[1:]] if hi > lo else [lo]
+            cands = [lo, *linspace_list(lo, hi, _CANDIDATES + 1)[1:]] if hi > lo else [lo]
             for v in cands:
                 if best is not None and v > 0.0 and (s1 - s0) / v >= best[0]:
                     continue  # α̇ ≤ v all along: no faster than the best so far (and ties keep the first)

@@ -1,0 +1,85 @@
+"""A piece's box of admissible (α̇, α̈): A(V) and D(V) from the limit rows of its grid points
+(:mod:`fibo_qp.timing.pieces`, whose docstring gives the maths).
+
+:class:`Lines` turns every grid point's rows into the lines A ≤ ua − ub·V² and D ≤ da − db·V² once per move;
+:class:`Box` takes a piece's share of them, keeps the few that can be the lowest (:func:`envelope`) and evaluates
+A(V), D(V) on Python floats: the planner's bisections call it tens of thousands of times per drawing.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+TINY = 1e-6
+"""Path parameter: shorter intervals are join pairs (the two grid points either side of a join)."""
+
+
+def linspace_list(start: float, stop: float, num: int) -> list[float]:
+    """``np.linspace(start, stop, num).tolist()`` to the last bit (start + i·step, the end exactly ``stop``), without
+    numpy's per-call cost: it runs thousands of times on a few points."""
+    step = (stop - start) / (num - 1)
+    if step == 0.0:  # numpy's other branch (a span too small to step)
+        return np.linspace(start, stop, num).tolist()
+    return [*(i * step + start for i in range(num - 1)), stop]
+
+
+def envelope(c0: np.ndarray, c1: np.ndarray, x_top: float) -> tuple[np.ndarray, np.ndarray]:
+    """The lines c0 − c1·x that can be the lowest somewhere on [0, x_top]: drops those that lie above another one at
+    both ends (then above it all along), the others tested against the lowest lines at five points."""
+    if c0.size <= 8:
+        return c0, c1
+    ends = c0 - c1 * x_top
+    xs = np.array(linspace_list(0.0, x_top, 5))
+    lowest = (c0[None, :] - c1[None, :] * xs[:, None]).argmin(axis=1)  # (5,): the lowest line at each point
+    above = (c0[None, :] < c0[lowest][:, None]) | (ends[None, :] < ends[lowest][:, None])  # (5, m)
+    keep = np.ones(c0.size, dtype=bool)
+    for row, j in zip(above, lowest, strict=True):
+        keep &= row
+        keep[j] = True
+    return c0[keep], c1[keep]
+
+
+class Lines:
+    """The rows of every grid point as the lines of the box (module docstring), computed once for all pieces.
+
+    Per grid point k and row: A ≤ ua − ub·V² where a > 0, D ≤ da − db·V² where a < 0; and ``x_top[k]``, the
+    largest V² at which some row of k leaves A or D no room (or x_cap, or a row on x alone, binds).
+    """
+
+    def __init__(self, rows: tuple[np.ndarray, ...]):
+        a, b, c, x_cap = rows
+        bp = np.maximum(b, 0.0)
+        self.up, self.down = a > 1e-12, a < -1e-12
+        with np.errstate(divide="ignore", invalid="ignore"):
+            self.ua, self.ub = c / a, bp / a
+            self.da, self.db = c / -a, bp / -a
+            flat = ~(self.up | self.down) & (bp > 0)
+            tops = [np.where(flat & (bp > 0), c / np.where(flat, bp, 1.0), np.inf)]
+            for mask, num, den in ((self.up, self.ua, self.ub), (self.down, self.da, self.db)):
+                pos = mask & (den > 0)
+                tops.append(np.where(pos, num / np.where(pos, den, 1.0), np.inf))
+        self.x_top = np.minimum(x_cap, np.minimum.reduce([t.min(axis=1) for t in tops]))
+
+
+class Box:
+    """A(V) and D(V) on the grid points k0..k1 (module docstring)."""
+
+    def __init__(self, lines: Lines, s: np.ndarray, k0: int, k1: int):
+        i0 = k0 + 1 if k1 > k0 + 1 and s[k0 + 1] - s[k0] < TINY else k0
+        i1 = k1 - 1 if k1 - 1 > i0 and s[k1] - s[k1 - 1] < TINY else k1
+        rng = slice(i0, i1 + 1)
+        up, down = lines.up[rng], lines.down[rng]
+        self.v_top = math.sqrt(max(float(lines.x_top[rng].min()), 0.0)) * (1.0 - 1e-6)
+        x_top = self.v_top**2
+        self.ua, self.ub = envelope(lines.ua[rng][up], lines.ub[rng][up], x_top)
+        self.da, self.db = envelope(lines.da[rng][down], lines.db[rng][down], x_top)
+        # The few lines left as Python floats: acc() runs in the bisections, where numpy's per-call cost dominates.
+        self._up = list(zip(self.ua.tolist(), self.ub.tolist(), strict=True))
+        self._down = list(zip(self.da.tolist(), self.db.tolist(), strict=True))
+
+    def acc(self, v: float) -> tuple[float, float]:
+        """(A, D) [1/s²] for α̇ ≤ ``v`` [1/s]."""
+        x = v * v
+        return min([u - b * x for u, b in self._up]), min([u - b * x for u, b in self._down])
