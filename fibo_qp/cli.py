@@ -118,7 +118,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 def cmd_config(args: argparse.Namespace) -> int:
     from fibo_qp.config import commented_defaults
-    from fibo_qp.models import scene_path
+    from fibo_qp.model_folders import scene_path
 
     if args.robot is not None:
         scene_path(args.robot)  # an unknown robot is an error that lists the model folders

@@ -50,7 +50,7 @@ def _installed_solvers() -> list[str]:
 
 
 def _robots() -> list[str]:
-    from fibo_qp.models import available_robots
+    from fibo_qp.model_folders import available_robots
 
     return available_robots()
 
@@ -251,7 +251,7 @@ def load_config(
     Raises:
         ConfigError: Any layer is invalid; the message names the layer's file.
     """
-    from fibo_qp.models import MODELS_DIR
+    from fibo_qp.model_folders import MODELS_DIR
 
     defaults = packaged_defaults()
     if isinstance(user_path, Mapping):
@@ -284,7 +284,7 @@ def commented_defaults(robot: str | None = None) -> str:
     Values that the robot folder's ``config.yaml`` sets are shown in place of the package defaults, so that the text
     is what ``fibo-qp draw --robot NAME`` starts from.
     """
-    from fibo_qp.models import DEFAULT_ROBOT, MODELS_DIR
+    from fibo_qp.model_folders import DEFAULT_ROBOT, MODELS_DIR
 
     robot = robot or DEFAULT_ROBOT
     path = MODELS_DIR / robot / "config.yaml"

@@ -21,7 +21,7 @@ import numpy as np
 
 from fibo_qp.errors import ModelError
 from fibo_qp.limits import JointLimits
-from fibo_qp.models import DEFAULT_ROBOT, MODELS_DIR, available_robots, scene_path
+from fibo_qp.model_folders import DEFAULT_ROBOT, MODELS_DIR, available_robots, scene_path
 
 PEN_SITE = "pen_tip"
 
