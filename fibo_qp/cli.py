@@ -52,6 +52,7 @@ def build_parser() -> argparse.ArgumentParser:
             "--video-speed", type=float, default=1.0, metavar="X", help="video plays X times real speed (default 1)"
         )
         p.add_argument("--viewer", action="store_true", help="replay the drawing in the interactive MuJoCo viewer")
+        p.add_argument("--bag", type=Path, metavar="DIR", help="also write the run as a ROS 2 bag (rosbag2, MCAP)")
         p.add_argument(
             "--no-pictures", action="store_true", help="do not write drawing.png and plots.png (faster, for batches)"
         )
@@ -167,6 +168,10 @@ def cmd_draw(args: argparse.Namespace) -> int:
         return _fail(f"--video-speed {args.video_speed}: must be a number > 0")
     overrides = _overrides(args)
     check_writable(args.out)
+    if args.bag is not None:
+        from fibo_qp.record.bag import check_bag_target
+
+        check_bag_target(args.bag, args.out)
     if args.viewer:
         from fibo_qp.viz.viewer import check_display
 
@@ -180,7 +185,8 @@ def cmd_draw(args: argparse.Namespace) -> int:
 
         import_mujoco_without_gl()
     from fibo_qp.api import run_job  # MuJoCo comes with it: after MUJOCO_GL is settled
-    from fibo_qp.planning.prepare import prepare, prepare_plan
+    from fibo_qp.planning.labjob import prepare_file
+    from fibo_qp.planning.prepare import prepare
     from fibo_qp.viz.terminal import Progress, print_report
 
     if args.command == "run" and not args.plan.is_file():
@@ -192,19 +198,39 @@ def cmd_draw(args: argparse.Namespace) -> int:
 
             worker = stack.enter_context(PictureWorker())
         if args.command == "run":
-            job = prepare_plan(args.plan, args.config, overrides)
+            job = prepare_file(args.plan, args.config, overrides)
         else:
             job = prepare(args.text, args.config, args.letters, overrides)
         with Progress(total=sum(m.duration for m in job.moves), label=f"drawing {job.text!r}") as bar:
             drawing = run_job(job, progress=bar.update)
-        drawing.save(
-            args.out,
-            pictures=not args.no_pictures,
-            video=args.video,
-            video_speed=args.video_speed,
-            picture_worker=worker,
-        )
-    print_report(drawing.report.to_dict(), args.out)
+
+        def save() -> None:
+            drawing.save(
+                args.out,
+                pictures=not args.no_pictures,
+                video=args.video,
+                video_speed=args.video_speed,
+                picture_worker=worker,
+            )
+
+        if args.bag is not None:
+            from fibo_qp.record.bag import discard_bag, move_bag_into_place, write_bag
+
+            bag = write_bag(args.bag, job, drawing.result)  # beside DIR; moved in once the outputs are written
+            try:
+                save()
+            except BaseException:
+                discard_bag(bag)
+                raise
+            move_bag_into_place(bag, args.bag)
+        else:
+            save()
+    from fibo_qp.analysis.labreport import lab_notes
+
+    report = drawing.report.to_dict()
+    for note in lab_notes(report):
+        print(note)
+    print_report(report, args.out)
     if args.viewer:
         from fibo_qp.viz.viewer import replay
 

@@ -109,6 +109,7 @@ def build_report(job: Job, result: SimResult) -> Report:
         tr = result.trace
         error = np.linalg.norm(tr.p - tr.p_ref, axis=1)
         data["push"] = push_recovery(tr.t, error, faults, cfg["report"]["max_path_error_mm"] * 1e-3)
+    job.extend_report(result, data)
     data["ok"] = not data["violations"]
     return Report(data)
 
