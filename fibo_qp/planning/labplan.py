@@ -30,7 +30,7 @@ from fibo_qp.paths.segments import Line
 from fibo_qp.planning.jointpath import plan_joint_path
 from fibo_qp.planning.labfile import LabFile
 from fibo_qp.planning.plan import MoveSpec, time_plan
-from fibo_qp.planning.timed import Planner
+from fibo_qp.planning.timed import Planner, timing_limits
 from fibo_qp.robot import Robot
 from fibo_qp.timing.settings import TimingSettings
 from fibo_qp.trajectory.move import Move
@@ -162,6 +162,7 @@ def plan_lab(
             drawn move that cannot be followed as a line.
     """
     src, pts = lab.source, lab.points
+    limits = timing_limits(config, robot)  # every limit the QP enforces
     ik = PointIK(config, robot, lab.canvas)
     q_pts, seed = [], planner.q_start
     stretched = False
@@ -182,7 +183,8 @@ def plan_lab(
         from fibo_qp.planning.turn import plan_turn
 
         nik, axis_home = planner.turns
-        plan.moves.append(plan_turn("travel", nik, robot, p_home, robot.q_home, axis_home, -lab.canvas.normal, timing))
+        down = -lab.canvas.normal
+        plan.moves.append(plan_turn("travel", nik, robot, p_home, robot.q_home, axis_home, down, timing, limits))
         plan.file_move.append(0)
     first_stroke = 0 if any(lab.pen_down[i] for i in keep) else -1
     specs = [(0, MoveSpec("travel", Line(p_home, pts[0].copy()), "", first_stroke))]
@@ -200,7 +202,9 @@ def plan_lab(
             else f"{src}: the approach to point 1"
         )
         try:
-            timed: Move = time_plan([spec], planner.sampler, robot, timing, travel_speed, q_start=q_prev)[0]
+            timed: Move = time_plan(
+                [spec], planner.sampler, robot, timing, travel_speed, q_start=q_prev, limits=limits
+            )[0]
         except ReachabilityError as exc:
             reason = str(exc).split(": ", 1)[-1].removesuffix(": move the stroke away from it")
             if spec.pen_down:
