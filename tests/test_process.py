@@ -55,7 +55,8 @@ def test_no_pictures_writes_the_rest_and_removes_old_pictures(tmp_path: Path) ->
     assert main(["draw", "I", "--out", str(out)]) == 0
     assert (out / "drawing.png").is_file() and (out / "plots.png").is_file()
     assert main(["draw", "I", "--no-pictures", "--out", str(out)]) == 0
-    assert sorted(p.name for p in out.iterdir()) == ["report.json", "strokes.json", "trace.csv"]
+    written = sorted(p.name for p in out.iterdir() if not p.name.startswith("."))  # not the outputs' manifest
+    assert written == ["report.json", "strokes.json", "trace.csv"]
 
 
 def test_worker_pictures_are_the_in_process_ones(tmp_path: Path) -> None:

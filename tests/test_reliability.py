@@ -22,16 +22,17 @@ MARKER = ".fibo-qp-partial"  # docs/outputs.md: the marker file of a temporary o
 
 REPO = Path(__file__).resolve().parents[1]
 
-# A child that runs `fibo-qp draw I` but blocks while writing drawing.png (inside the temporary folder), so
-# that a signal is sure to arrive while the outputs are half written.
+# A child that runs `fibo-qp draw I` but blocks while writing trace.csv (inside the temporary folder), so
+# that a signal is sure to arrive while the outputs are half written (the pictures are drawn in a worker process
+# meanwhile: the trace is what the run's own process writes).
 _SLOW_WRITER = textwrap.dedent(
     """
     import sys, time
-    import fibo_qp.viz.render as render
-    def slow(trace, strokes, path):
+    import fibo_qp.api as api
+    def slow(trace, path):
         (path.parent / "writing").write_text("")
         time.sleep(120)
-    render.render_drawing = slow
+    api.write_trace_csv = slow
     from fibo_qp.cli import main
     sys.exit(main(["draw", "I", "--ik", "analytic", "--out", sys.argv[1]]))
     """

@@ -26,7 +26,10 @@ def _serve(conn: Any) -> None:
     """The worker: import the renderer, then draw the pictures of one run."""
     from fibo_qp.viz.render import render_drawing, render_plots
 
-    trace, strokes, folder = conn.recv()
+    try:
+        trace, strokes, folder = conn.recv()
+    except EOFError:  # the run ended (failed, or was killed) before it had pictures to draw
+        return
     try:
         render_drawing(trace, strokes, Path(folder) / "drawing.png")
         render_plots(trace, strokes, Path(folder) / "plots.png")
