@@ -8,6 +8,7 @@ output files left behind.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import signal
 import sys
 from collections.abc import Iterator
@@ -89,6 +90,24 @@ def build_parser() -> argparse.ArgumentParser:
         )
         p.add_argument("--viewer", action="store_true", help="replay the drawing in the interactive MuJoCo viewer")
         p.add_argument("--bag", type=Path, metavar="DIR", help="also write the run as a ROS 2 bag (rosbag2, MCAP)")
+        p.add_argument(
+            "--no-pictures", action="store_true", help="do not write drawing.png and plots.png (faster, for batches)"
+        )
+
+    sweep = sub.add_parser("sweep", help="draw TEXT under every combination of config values, in parallel")
+    sweep.add_argument("text", metavar="TEXT", help="the text to draw, e.g. FIBO")
+    sweep.add_argument(
+        "--set",
+        dest="sets",
+        metavar="KEY=V1,V2,...",
+        action="append",
+        required=True,
+        help="a config key (dotted, e.g. tracker.kp) and its values in YAML; repeat for more keys",
+    )
+    sweep.add_argument("--workers", type=int, metavar="N", help="worker processes (default: the number of cores)")
+    sweep.add_argument("--config", type=Path, metavar="FILE", help="YAML merged over the defaults")
+    sweep.add_argument("--robot", metavar="NAME", help="model folder under models/ (default: lab_arm)")
+    sweep.add_argument("--out", type=Path, metavar="DIR", required=True, help="folder for sweep.csv and sweep.png")
 
     plan = sub.add_parser("plan", help="write the via points that 'fibo-qp draw TEXT' would execute")
     plan.add_argument("text", metavar="TEXT", help="the text to plan, e.g. FIBO")
@@ -137,10 +156,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 def cmd_config(args: argparse.Namespace) -> int:
     from fibo_qp.config import commented_defaults
-    from fibo_qp.robot import Robot
+    from fibo_qp.model_folders import scene_path
 
     if args.robot is not None:
-        Robot.load(args.robot)  # an unknown robot is an error that lists the model folders
+        scene_path(args.robot)  # an unknown robot is an error that lists the model folders
     sys.stdout.write(commented_defaults(args.robot))
     return EXIT_OK
 
@@ -155,6 +174,9 @@ def _overrides(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def cmd_plan(args: argparse.Namespace) -> int:
+    from fibo_qp.viz.gl import import_mujoco_without_gl
+
+    import_mujoco_without_gl()  # planning renders nothing
     from fibo_qp.kinematics import ForwardKinematics
     from fibo_qp.planning.prepare import prepare
     from fibo_qp.planning.viafile import plan_document, write_plan
@@ -180,11 +202,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
 
 
 def cmd_draw(args: argparse.Namespace) -> int:
-    from fibo_qp.api import run_job
-    from fibo_qp.planning.labjob import prepare_file
-    from fibo_qp.planning.prepare import prepare
     from fibo_qp.record.outputs import check_writable
-    from fibo_qp.viz.terminal import Progress, print_report
 
     if args.video_speed is not None and not args.video:
         return _fail(f"--video-speed {args.video_speed:g}: only with --video (add --video, or drop --video-speed)")
@@ -206,27 +224,52 @@ def cmd_draw(args: argparse.Namespace) -> int:
         from fibo_qp.viz.gl import video_unavailable
 
         no_video = video_unavailable()
-    if args.command == "run":
-        if not args.plan.is_file():
-            return _fail(f"{args.plan}: no such via-point file")
-        job = prepare_file(args.plan, args.config, overrides)
-    else:
-        job = prepare(args.text, args.config, args.letters, overrides)
-    with Progress(total=sum(m.duration for m in job.moves), label=f"drawing {job.text!r}") as bar:
-        drawing = run_job(job, progress=bar.update)
-    video = args.video and no_video is None
-    if args.bag is not None:
-        from fibo_qp.record.bag import discard_bag, move_bag_into_place, write_bag
+    elif not args.viewer:
+        from fibo_qp.viz.gl import import_mujoco_without_gl
 
-        bag = write_bag(args.bag, job, drawing.result)  # beside DIR; moved in once the outputs are written
-        try:
-            drawing.save(args.out, video=video, video_speed=video_speed)
-        except BaseException:
-            discard_bag(bag)
-            raise
-        move_bag_into_place(bag, args.bag)
-    else:
-        drawing.save(args.out, video=video, video_speed=video_speed)
+        import_mujoco_without_gl()
+    from fibo_qp.api import run_job  # MuJoCo comes with it: after MUJOCO_GL is settled
+    from fibo_qp.planning.labjob import prepare_file
+    from fibo_qp.planning.prepare import prepare
+    from fibo_qp.viz.terminal import Progress, print_report
+
+    if args.command == "run" and not args.plan.is_file():
+        return _fail(f"{args.plan}: no such via-point file")
+    video = args.video and no_video is None
+    with contextlib.ExitStack() as stack:
+        worker = None
+        if not args.no_pictures:  # started first: its imports overlap the planning and the simulation
+            from fibo_qp.viz.worker import PictureWorker
+
+            worker = stack.enter_context(PictureWorker())
+        if args.command == "run":
+            job = prepare_file(args.plan, args.config, overrides)
+        else:
+            job = prepare(args.text, args.config, args.letters, overrides)
+        with Progress(total=sum(m.duration for m in job.moves), label=f"drawing {job.text!r}") as bar:
+            drawing = run_job(job, progress=bar.update)
+
+        def save() -> None:
+            drawing.save(
+                args.out,
+                pictures=not args.no_pictures,
+                video=video,
+                video_speed=video_speed,
+                picture_worker=worker,
+            )
+
+        if args.bag is not None:
+            from fibo_qp.record.bag import discard_bag, move_bag_into_place, write_bag
+
+            bag = write_bag(args.bag, job, drawing.result)  # beside DIR; moved in once the outputs are written
+            try:
+                save()
+            except BaseException:
+                discard_bag(bag)
+                raise
+            move_bag_into_place(bag, args.bag)
+        else:
+            save()
     from fibo_qp.analysis.labreport import lab_notes
 
     report = drawing.report.to_dict()
@@ -241,6 +284,36 @@ def cmd_draw(args: argparse.Namespace) -> int:
 
         replay(job.robot, drawing.result.trace)
     return EXIT_OK if drawing.ok else EXIT_VIOLATION
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from fibo_qp.record.outputs import check_writable
+    from fibo_qp.sweep import make_sweep, run_sweep, save
+    from fibo_qp.viz.gl import import_mujoco_without_gl
+    from fibo_qp.viz.terminal import Progress
+
+    if args.workers is not None and args.workers < 1:
+        return _fail(f"--workers {args.workers}: must be a whole number >= 1")
+    if args.config is not None and not args.config.is_file():
+        return _fail(f"--config {args.config}: no such file")
+    check_writable(args.out)
+    import_mujoco_without_gl()
+    sweep = make_sweep(args.text, args.sets, args.config, args.robot)
+    combos = sweep.combinations()
+    counter = "{task.completed:.0f}/{task.total:.0f} drawn"
+    with Progress(total=len(combos), label=f"sweeping {', '.join(sweep.keys)}", counter=counter) as bar:
+        results = run_sweep(sweep, args.workers, progress=bar.update)
+    save(sweep, results, args.out)
+    failed = [(c, r) for c, r in zip(combos, results, strict=True) if isinstance(r, str)]
+    for c, r in failed:
+        shown = ", ".join(f"{k}={v!r}" for k, v in zip(sweep.keys, c, strict=True))
+        print(f"fibo-qp: {shown}: could not be drawn: {r}", file=sys.stderr)
+    bad = sum(1 for r in results if isinstance(r, dict) and not r["ok"])
+    print(
+        f"{len(combos)} combinations drawn, {len(combos) - bad - len(failed)} ok, {bad} with violations, "
+        f"{len(failed)} failed - {args.out}/sweep.csv, {args.out}/sweep.png"
+    )
+    return EXIT_OK if not bad and not failed else EXIT_VIOLATION
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -259,6 +332,7 @@ def main(argv: list[str] | None = None) -> int:
         "letters": cmd_letters,
         "config": cmd_config,
         "bench": cmd_bench,
+        "sweep": cmd_sweep,
     }
     try:
         with _sigterm_unwinds():

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import copy
 import difflib
+import functools
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -18,13 +19,9 @@ from typing import Any
 import yaml
 
 from fibo_qp.errors import ConfigError
+from fibo_qp.yaml_text import load_yaml_text
 
 DEFAULTS_PATH = Path(__file__).resolve().parent / "defaults.yaml"
-
-try:  # libyaml's parser when PyYAML has it (about 10x faster), the same safe constructor either way
-    from yaml import CSafeLoader as SafeLoader
-except ImportError:  # pragma: no cover
-    from yaml import SafeLoader  # type: ignore[assignment]
 
 
 # --- key specifications -----------------------------------------------------------------------------------------
@@ -36,11 +33,14 @@ class Key:
         kind: ``"float"``, ``"int"``, ``"vec3"``, ``"floats"`` (a scalar or a list of floats) or ``"str"``.
         check: ``"positive"`` (> 0), ``"nonnegative"`` (≥ 0), ``"fraction"`` (0 < x ≤ 1) or ``""``.
         choices: Allowed strings (for ``"str"``; none: any string); a callable returning them is evaluated lazily.
+        always: Strings allowed without evaluating ``choices`` (e.g. a solver that is a required dependency, so
+            that checking the default does not import every solver qpsolvers knows).
     """
 
     kind: str
     check: str = ""
     choices: tuple[str, ...] | Callable[[], list[str]] = ()
+    always: tuple[str, ...] = ()
 
 
 def _installed_solvers() -> list[str]:
@@ -50,7 +50,7 @@ def _installed_solvers() -> list[str]:
 
 
 def _robots() -> list[str]:
-    from fibo_qp.robot import available_robots
+    from fibo_qp.model_folders import available_robots
 
     return available_robots()
 
@@ -68,7 +68,7 @@ SPEC: dict[str, Key] = {
     "tracker.kp": Key("floats", "positive"),
     "tracker.ki": Key("floats", "nonnegative"),
     "ik.backend": Key("str", choices=("qp", "analytic")),
-    "ik.solver": Key("str", choices=_installed_solvers),
+    "ik.solver": Key("str", choices=_installed_solvers, always=("daqp",)),
     "ik.branch": Key("str", choices=("up", "down")),
     "ik.position_cost": Key("float", "positive"),
     "ik.orientation_cost": Key("float", "nonnegative"),
@@ -124,7 +124,7 @@ def read_yaml(path: Path) -> dict[str, Any]:
     except UnicodeDecodeError:
         raise ConfigError(f"{path}: not UTF-8 text; save it as UTF-8") from None
     try:
-        data = yaml.load(text, Loader=SafeLoader)
+        data = load_yaml_text(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
@@ -137,6 +137,16 @@ def read_yaml(path: Path) -> dict[str, Any]:
             f"{path}: the top level must be a mapping of keys ('key: value' lines), not a {type(data).__name__}"
         )
     return data
+
+
+@functools.cache
+def _packaged_defaults() -> dict[str, Any]:
+    return read_yaml(DEFAULTS_PATH)
+
+
+def packaged_defaults() -> dict[str, Any]:
+    """The packaged defaults (``defaults.yaml``), read once per process; a new copy on each call."""
+    return copy.deepcopy(_packaged_defaults())
 
 
 def merge(base: Mapping[str, Any], over: Mapping[str, Any]) -> dict[str, Any]:
@@ -188,6 +198,8 @@ def _is_number(x: Any) -> bool:
 def _check_leaf(key: str, value: Any, spec: Key, source: str) -> None:
     where = f"{source}: {key} = {value!r}"
     if spec.kind == "str":
+        if isinstance(value, str) and value in spec.always:
+            return
         choices = spec.choices() if callable(spec.choices) else list(spec.choices)
         if not isinstance(value, str):
             allowed = f", one of {', '.join(choices)}" if choices else ""
@@ -249,9 +261,9 @@ def load_config(
     Raises:
         ConfigError: Any layer is invalid; the message names the layer's file.
     """
-    from fibo_qp.robot import MODELS_DIR
+    from fibo_qp.model_folders import MODELS_DIR
 
-    defaults = read_yaml(DEFAULTS_PATH)
+    defaults = packaged_defaults()
     if isinstance(user_path, Mapping):
         user, user_source = copy.deepcopy(dict(user_path)), "config"
     else:
@@ -287,7 +299,7 @@ def commented_defaults(robot: str | None = None) -> str:
     Values that the robot folder's ``config.yaml`` sets are shown in place of the package defaults, so that the text
     is what ``fibo-qp draw --robot NAME`` starts from.
     """
-    from fibo_qp.robot import DEFAULT_ROBOT, MODELS_DIR
+    from fibo_qp.model_folders import DEFAULT_ROBOT, MODELS_DIR
 
     robot = robot or DEFAULT_ROBOT
     path = MODELS_DIR / robot / "config.yaml"
@@ -321,4 +333,4 @@ def commented_defaults(robot: str | None = None) -> str:
 
 def default_section(name: str) -> dict[str, Any]:
     """One section of the packaged defaults (``defaults.yaml``), as a new dict."""
-    return dict(read_yaml(DEFAULTS_PATH)[name])
+    return dict(packaged_defaults()[name])

@@ -37,7 +37,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fibo_qp.trajectory.chained import PieceLimits, ProfileError, plan_piece
+from fibo_qp.timing.box import TINY, Box, Lines, linspace_list
+from fibo_qp.trajectory.chained import PieceLimits, ProfileError, piece_duration
 
 ON_LIMIT = 0.95
 """γ: a grid point is on the speed limit where x* ≥ γ·x̄."""
@@ -47,7 +48,7 @@ RAMP_LEVELS = (0.3, 0.5, 0.7, 0.85, 0.95)
 """Fractions of a ramp's peak √x* where it may be cut."""
 _CANDIDATES = 12  # V candidates per piece above the lowest
 _SLACK = 1e-7  # relative length a piece keeps in hand in the join passes
-_TINY = 1e-6  # path parameter: shorter intervals are join pairs, shorter pieces are not made
+_TINY = TINY  # path parameter: shorter intervals are join pairs, shorter pieces are not made
 _GAIN = 1e-4  # [s] a cut is kept, or dropped, when that saves more than this
 _LOWER = 0.99  # factor on the join velocities of a piece Ruckig rejects
 _RETRIES = 40
@@ -72,47 +73,6 @@ class PiecePlan:
     duration: float
 
 
-def _envelope(c0: np.ndarray, c1: np.ndarray, x_top: float) -> tuple[np.ndarray, np.ndarray]:
-    """The lines c0 − c1·x that can be the lowest somewhere on [0, x_top]: drops those that lie above another one at
-    both ends (then above it all along), the others tested against the lowest lines at five points."""
-    if c0.size <= 8:
-        return c0, c1
-    ends = c0 - c1 * x_top
-    keep = np.ones(c0.size, dtype=bool)
-    for x in np.linspace(0.0, x_top, 5):
-        j = int(np.argmin(c0 - c1 * x))
-        keep &= (c0 < c0[j]) | (ends < ends[j])
-        keep[j] = True
-    return c0[keep], c1[keep]
-
-
-class _Box:
-    """A(V) and D(V) on the grid points k0..k1 (module docstring)."""
-
-    def __init__(self, rows: tuple[np.ndarray, ...], s: np.ndarray, k0: int, k1: int):
-        a, b, c, x_cap = rows
-        i0 = k0 + 1 if k1 > k0 + 1 and s[k0 + 1] - s[k0] < _TINY else k0
-        i1 = k1 - 1 if k1 - 1 > i0 and s[k1] - s[k1 - 1] < _TINY else k1
-        aa, bb, cc = a[i0 : i1 + 1].ravel(), np.maximum(b[i0 : i1 + 1].ravel(), 0.0), c[i0 : i1 + 1].ravel()
-        up, down = aa > 1e-12, aa < -1e-12
-        self.ua, self.ub = cc[up] / aa[up], bb[up] / aa[up]  # A ≤ ua − ub·V²
-        self.da, self.db = cc[down] / -aa[down], bb[down] / -aa[down]  # D ≤ da − db·V²
-        flat = ~(up | down) & (bb > 0)
-        x_top = float(x_cap[i0 : i1 + 1].min())
-        for num, den in ((cc[flat], bb[flat]), (self.ua, self.ub), (self.da, self.db)):
-            pos = den > 0
-            if np.any(pos):
-                x_top = min(x_top, float((num[pos] / den[pos]).min()))
-        self.v_top = math.sqrt(max(x_top, 0.0)) * (1.0 - 1e-6)
-        self.ua, self.ub = _envelope(self.ua, self.ub, self.v_top**2)
-        self.da, self.db = _envelope(self.da, self.db, self.v_top**2)
-
-    def acc(self, v: float) -> tuple[float, float]:
-        """(A, D) [1/s²] for α̇ ≤ ``v`` [1/s]."""
-        x = v * v
-        return float((self.ua - self.ub * x).min()), float((self.da - self.db * x).min())
-
-
 def change_distance(v0: float, v1: float, acc: float, jerk: float) -> float:
     """Least path length (α units) of a jerk-limited change of α̇ from ``v0`` to ``v1`` [1/s], α̈ = 0 at both ends.
 
@@ -131,7 +91,7 @@ def change_distance(v0: float, v1: float, acc: float, jerk: float) -> float:
     return 0.5 * (v0 + v1) * t
 
 
-def _reach(box: _Box, v_from: float, v_cap: float, length: float, jerk: float, up: bool) -> float:
+def _reach(box: Box, v_from: float, v_cap: float, length: float, jerk: float, up: bool) -> float:
     """The largest α̇ in [v_from, v_cap] [1/s] that a piece of ``length`` can change to from ``v_from`` (``up``), or
     brake from to ``v_from`` (not ``up``), at V = that α̇ (bisection: the distance grows with it, A(V) and D(V) fall).
     """
@@ -168,14 +128,15 @@ class _Planner:
         self.s, self.rows, self.jerk = s, rows, jerk
         self.v_star = np.sqrt(np.maximum(x, 0.0))
         self.v_zero = zero_acceleration_cap(rows)
-        self._boxes: dict[tuple[int, int], _Box] = {}
+        self._lines = Lines(rows)
+        self._boxes: dict[tuple[int, int], Box] = {}
         self._pieces: dict[tuple[int, int, float, float], tuple[float, PieceLimits] | None] = {}
         self._reached: dict[tuple[int, int, float, float, bool], float] = {}
 
-    def box(self, k0: int, k1: int) -> _Box:
+    def box(self, k0: int, k1: int) -> Box:
         key = (k0, k1)
         if key not in self._boxes:
-            self._boxes[key] = _Box(self.rows, self.s, k0, k1)
+            self._boxes[key] = Box(self._lines, self.s, k0, k1)
         return self._boxes[key]
 
     def join_cap(self, k: int) -> float:
@@ -197,18 +158,18 @@ class _Planner:
         key = (k0, k1, v0, v1)
         if key not in self._pieces:
             box, best = self.box(k0, k1), None
-            lo, hi = max(v0, v1), self.box(k0, k1).v_top
-            cands = [lo, *np.linspace(lo, hi, _CANDIDATES + 1)[1:]] if hi > lo else [lo]
+            lo, hi = max(v0, v1), box.v_top
+            s0, s1 = float(self.s[k0]), float(self.s[k1])
+            cands = [lo, *linspace_list(lo, hi, _CANDIDATES + 1)[1:]] if hi > lo else [lo]
             for v in cands:
-                acc, dec = box.acc(float(v))
+                if best is not None and v > 0.0 and (s1 - s0) / v >= best[0]:
+                    continue  # α̇ ≤ v all along: no faster than the best so far (and ties keep the first)
+                acc, dec = box.acc(v)
                 if v <= 0.0 or acc <= 0.0 or dec <= 0.0:
                     continue
-                lim = PieceLimits(float(v), acc, dec, self.jerk)
-                try:
-                    t = float(plan_piece(float(self.s[k0]), float(self.s[k1]), v0, v1, lim).duration)
-                except ProfileError:
-                    continue
-                if best is None or t < best[0]:
+                lim = PieceLimits(v, acc, dec, self.jerk)
+                t = piece_duration(s0, s1, v0, v1, lim)
+                if t is not None and (best is None or t < best[0]):
                     best = (t, lim)
             self._pieces[key] = best
         return self._pieces[key]
