@@ -15,12 +15,12 @@ from hypothesis import strategies as st
 from fibo_qp.canvas import Canvas
 from fibo_qp.errors import LetterError
 from fibo_qp.paths.segments import Arc, Line
-from fibo_qp.text.glyphs import LETTERS_DIR, Glyph, GlyphArc, load_glyph, load_glyphs
+from fibo_qp.text.glyphs import LETTERS_DIR, Glyph, GlyphArc, file_stem, load_glyph, load_glyphs
 from fibo_qp.text.layout import layout, stroke_points
 
 LETTER_FILES = sorted(LETTERS_DIR.glob("*.yaml"))
 GLYPHS = load_glyphs([LETTERS_DIR])
-ROUND = "BCDGJOPQRSU"  # letters drawn with arcs (issue 5, issue 10)
+ROUND = "BCDGJOPQRSU0235689?&()"  # glyphs drawn with arcs
 S30, C30 = math.sin(math.radians(30.0)), math.cos(math.radians(30.0))
 
 
@@ -51,8 +51,8 @@ def entry_points(glyph: Glyph) -> list[list[tuple[float, float]]]:
 # --- the built-in glyphs -------------------------------------------------------------------------------------------
 
 
-def test_alphabet_and_space_are_there() -> None:
-    assert set(string.ascii_uppercase) | {" "} <= set(GLYPHS)
+def test_alphabet_digits_punctuation_and_space_are_there() -> None:
+    assert set(string.ascii_uppercase) | set(string.digits) | set(".,!?-:;'\"()/+=&# ") <= set(GLYPHS)
     assert GLYPHS[" "].strokes == []
     assert GLYPHS["I"].advance < min(GLYPHS[c].advance for c in string.ascii_uppercase if c != "I")
 
@@ -60,7 +60,7 @@ def test_alphabet_and_space_are_there() -> None:
 @pytest.mark.parametrize("path", LETTER_FILES, ids=lambda p: p.name)
 def test_letter_file_loads_validates_and_lays_out(path: Path) -> None:
     glyph = load_glyph(path)
-    assert path.stem == ("space" if glyph.name == " " else glyph.name)
+    assert path.stem == file_stem(glyph.name)
     assert 0.1 <= glyph.advance <= 1.2
     if glyph.strokes:
         canvas = CANVASES["tilted30"]
@@ -94,7 +94,7 @@ def test_o_is_a_circle_of_arcs() -> None:
     assert sum(seg.sweep for seg in ws.segments) == pytest.approx(2 * math.pi, abs=1e-9)
 
 
-@pytest.mark.parametrize("name", "BDJOPSU")
+@pytest.mark.parametrize("name", "BDJOPSU0689&")
 def test_smooth_letters_have_continuous_tangents_at_arcs(name: str) -> None:
     """Where a line meets an arc (or an arc an arc) the direction does not jump: a pen draws through it."""
     for ws in layout(name, GLYPHS, CANVASES["table"]):
@@ -322,7 +322,7 @@ def test_text_errors() -> None:
         layout("FI~BO", GLYPHS, canvas)
     message = str(info.value)
     assert "no glyph for '~' (character 2 of 'FI~BO')" in message
-    assert "available: ' ', 'A', 'B'" in message and "'Z'" in message and "--letters DIR" in message
+    assert "available: ' ', '!'" in message and "'0'" in message and "'Z'" in message and "--letters DIR" in message
 
 
 def test_lower_case_is_drawn_by_capitals_unless_it_has_its_own_glyph() -> None:
