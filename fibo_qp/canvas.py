@@ -6,7 +6,8 @@ toward the pen, and ``v = normal × u`` the glyphs' "up". A glyph point (x, y) [
 
 Checks (each failure a one-line :class:`~fibo_qp.errors.ConfigError` naming the source, the key, the value and the
 fix): vectors of 3 finite numbers; ``normal`` non-zero; ``u`` a unit vector (| |u| − 1 | ≤ 1e-6), not parallel to
-``normal`` and in the plane (|u·n̂| ≤ 1e-6); ``letter_height`` > 0, ``letter_spacing`` ≥ 0, ``lift`` > 0.
+``normal`` and in the plane (|u·n̂| ≤ 1e-6); ``letter_height`` > 0, ``letter_spacing`` ≥ 0, ``lift`` > 0,
+``line_spacing`` > 0, ``min_letter_height`` > 0, ``fit`` one of shrink, none.
 
 Normalisation: ``normal`` may have any non-zero length and is stored as a unit vector (so ``[0, -0.5, 0.866]`` is
 fine for a 30° tilt). ``u`` is stored projected onto the plane and renormalised, which changes it by at most the
@@ -36,7 +37,13 @@ KEYS: dict[str, str] = {
     "letter_height": "the cap height [m], e.g. 0.04",
     "letter_spacing": "the gap between glyphs [letter heights], e.g. 0.25",
     "lift": "how far the pen retreats from the plane between strokes [m], e.g. 0.01",
+    "line_spacing": "the distance between the baselines of two lines of text [letter heights], e.g. 1.6",
+    "fit": "what to do when the drawing is out of reach: shrink (smaller, moved) or none (an error)",
+    "min_letter_height": "the smallest letter height that fitting may choose [m], e.g. 0.005",
 }
+OPTIONAL: dict[str, Any] = {"line_spacing": 1.6, "fit": "shrink", "min_letter_height": 0.005}
+"""Keys that a canvas section may leave out (a ``strokes.json`` written before they existed), with their defaults."""
+FITS = ("shrink", "none")
 
 
 def format_value(value: Any) -> str:
@@ -84,6 +91,10 @@ class Canvas:
         letter_height: Cap height [m].
         letter_spacing: Gap between glyphs [letter heights].
         lift: How far the pen retreats from the plane between strokes [m].
+        line_spacing: Distance between the baselines of consecutive lines of text [letter heights].
+        fit: ``"shrink"``: a drawing out of reach is made smaller and moved (:mod:`fibo_qp.planning.fit`);
+            ``"none"``: it is an error.
+        min_letter_height: The smallest letter height fitting may choose [m].
         source: Where the values come from (a file name), for error messages.
     """
 
@@ -93,6 +104,9 @@ class Canvas:
     letter_height: float
     letter_spacing: float
     lift: float
+    line_spacing: float = OPTIONAL["line_spacing"]
+    fit: str = OPTIONAL["fit"]
+    min_letter_height: float = OPTIONAL["min_letter_height"]
     source: str = field(default="canvas", repr=False)
     _v: np.ndarray = field(init=False, repr=False)
 
@@ -104,6 +118,19 @@ class Canvas:
         letter_height = self._scalar("letter_height", self.letter_height)
         letter_spacing = self._scalar("letter_spacing", self.letter_spacing)
         lift = self._scalar("lift", self.lift)
+        line_spacing = self._scalar("line_spacing", self.line_spacing)
+        min_letter_height = self._scalar("min_letter_height", self.min_letter_height)
+        if not line_spacing > 0.0:
+            raise ConfigError(
+                f"{src}: canvas.line_spacing = {_fmt(line_spacing)}: must be > 0: give {KEYS['line_spacing']}"
+            )
+        if not min_letter_height > 0.0:
+            raise ConfigError(
+                f"{src}: canvas.min_letter_height = {_fmt(min_letter_height)}: must be > 0: give "
+                f"{KEYS['min_letter_height']}"
+            )
+        if self.fit not in FITS:
+            raise ConfigError(f"{src}: canvas.fit = {_fmt(self.fit)}: choose one of: {', '.join(FITS)}")
 
         n_len = float(np.linalg.norm(normal))
         if not n_len > 1e-9:
@@ -154,6 +181,8 @@ class Canvas:
         object.__setattr__(self, "letter_height", letter_height)
         object.__setattr__(self, "letter_spacing", letter_spacing)
         object.__setattr__(self, "lift", lift)
+        object.__setattr__(self, "line_spacing", line_spacing)
+        object.__setattr__(self, "min_letter_height", min_letter_height)
 
     def _vector(self, key: str, value: Any) -> np.ndarray:
         ok = (isinstance(value, (list, tuple)) and len(value) == 3 and all(_is_real(x) for x in value)) or (
@@ -200,7 +229,7 @@ class Canvas:
                 hint = f" (did you mean canvas.{close[0]}?)" if close else ""
                 raise ConfigError(f"{source}: unknown key canvas.{key}{hint}: the canvas keys are {', '.join(KEYS)}")
         for key, meaning in KEYS.items():
-            if key not in d:
+            if key not in d and key not in OPTIONAL:
                 raise ConfigError(f"{source}: missing key canvas.{key}: add {meaning}")
         return cls(
             origin=d["origin"],
@@ -209,6 +238,9 @@ class Canvas:
             letter_height=d["letter_height"],
             letter_spacing=d["letter_spacing"],
             lift=d["lift"],
+            line_spacing=d.get("line_spacing", OPTIONAL["line_spacing"]),
+            fit=d.get("fit", OPTIONAL["fit"]),
+            min_letter_height=d.get("min_letter_height", OPTIONAL["min_letter_height"]),
             source=source,
         )
 
@@ -271,4 +303,13 @@ class Canvas:
             "letter_height": self.letter_height,
             "letter_spacing": self.letter_spacing,
             "lift": self.lift,
+            "line_spacing": self.line_spacing,
+            "fit": self.fit,
+            "min_letter_height": self.min_letter_height,
         }
+
+    def replace(self, **changes: Any) -> Canvas:
+        """A copy of this canvas with some values changed (e.g. ``letter_height``, ``origin``), checked again."""
+        values = {k: getattr(self, k) for k in (*KEYS, "source")}
+        values.update(changes)
+        return Canvas(**values)

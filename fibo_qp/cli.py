@@ -36,13 +36,15 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
 
     draw = sub.add_parser("draw", help="draw TEXT and write its trace, limit report and pictures")
-    draw.add_argument("text", metavar="TEXT", help="the text to draw, e.g. FIBO")
+    draw.add_argument("text", metavar="TEXT", nargs="?", help="the text to draw, e.g. FIBO (a newline starts a line)")
+    draw.add_argument("--svg", type=Path, metavar="FILE", help="draw this SVG drawing instead of a text")
     run = sub.add_parser("run", help="execute a via-point file (as written by 'fibo-qp plan') like draw")
     run.add_argument("plan", metavar="FILE", type=Path, help="the via-point YAML file")
     for p in (draw, run):
         p.add_argument("--config", type=Path, metavar="FILE", help="YAML merged over the defaults")
         if p is draw:
             p.add_argument("--letters", type=Path, metavar="DIR", action="append", help="glyphs that add or replace")
+            p.add_argument("--font", metavar="NAME", help="fibo (default) or a Hershey font, e.g. futural")
         p.add_argument("--robot", metavar="NAME", help="model folder under models/ (default: lab_arm)")
         p.add_argument("--ik", choices=("qp", "analytic"), help="inverse kinematics backend (default: qp)")
         p.add_argument("--out", type=Path, metavar="DIR", default=Path("out"), help="output folder (default: out)")
@@ -56,6 +58,7 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("text", metavar="TEXT", help="the text to plan, e.g. FIBO")
     plan.add_argument("--config", type=Path, metavar="FILE", help="YAML merged over the defaults")
     plan.add_argument("--letters", type=Path, metavar="DIR", action="append", help="glyphs that add or replace")
+    plan.add_argument("--font", metavar="NAME", help="fibo (default) or a Hershey font, e.g. futural")
     plan.add_argument("--robot", metavar="NAME", help="model folder under models/ (default: lab_arm)")
     plan.add_argument("--out", type=Path, metavar="FILE", required=True, help="the via-point YAML file to write")
 
@@ -69,6 +72,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     letters = sub.add_parser("letters", help="list the glyphs available")
     letters.add_argument("--letters", type=Path, metavar="DIR", action="append", help="glyphs that add or replace")
+    letters.add_argument("--font", metavar="NAME", default="fibo", help="fibo (default) or a Hershey font")
     return parser
 
 
@@ -78,12 +82,12 @@ def _fail(message: str) -> int:
 
 
 def cmd_letters(args: argparse.Namespace) -> int:
-    from fibo_qp.text.glyphs import LETTERS_DIR, load_glyphs
+    from fibo_qp.text.fonts import load_font
 
-    glyphs = load_glyphs([LETTERS_DIR, *(args.letters or [])])
+    glyphs = load_font(args.font, args.letters or [])
     names = sorted(glyphs)
     shown = " ".join("' '" if n == " " else n for n in names)
-    print(f"{len(names)} glyphs: {shown}")
+    print(f"{len(names)} glyphs in font {args.font!r}: {shown}")
     return EXIT_OK
 
 
@@ -125,7 +129,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
     if out.is_dir():
         return _fail(f"--out {out}: is a folder; give the path of the YAML file to write")
     drawing.check_writable(out.parent if str(out.parent) else Path("."))
-    job = drawing.prepare(args.text, args.config, args.letters, _overrides(args))
+    job = drawing.prepare(args.text, args.config, args.letters, _overrides(args), font=args.font)
     start = ForwardKinematics(job.robot).position(job.robot.q_home)
     doc = plan_document(job.moves, job.text, job.robot.name, start)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -157,8 +161,20 @@ def cmd_draw(args: argparse.Namespace) -> int:
         if not args.plan.is_file():
             return _fail(f"{args.plan}: no such via-point file")
         job = drawing.prepare_plan(args.plan, args.config, overrides)
+    elif args.svg is not None:
+        if args.text is not None:
+            return _fail(f"give either TEXT or --svg FILE, not both (got {args.text!r} and --svg {args.svg})")
+        from fibo_qp.text.svg import prepare_svg
+
+        job = prepare_svg(args.svg, args.config, overrides)
     else:
-        job = drawing.prepare(args.text, args.config, args.letters, overrides)
+        if args.text is None:
+            return _fail("give the TEXT to draw (e.g. fibo-qp draw FIBO) or --svg FILE")
+        job = drawing.prepare(args.text, args.config, args.letters, overrides, font=args.font)
+    if "fit" in job.report_extras:
+        from fibo_qp.viz.terminal import fit_line
+
+        print(fit_line(job.report_extras["fit"]))
     with Progress(total=sum(m.duration for m in job.moves), label=f"drawing {job.text!r}") as bar:
         result = drawing.run(job, progress=bar.update)
     strokes_doc = job.strokes_doc()

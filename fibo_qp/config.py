@@ -50,6 +50,12 @@ def _robots() -> list[str]:
     return available_robots()
 
 
+def _fonts() -> list[str]:
+    from fibo_qp.text.fonts import font_names
+
+    return font_names()
+
+
 SPEC: dict[str, Key] = {
     "robot": Key("str", choices=_robots),
     "canvas.origin": Key("vec3"),
@@ -58,6 +64,12 @@ SPEC: dict[str, Key] = {
     "canvas.letter_height": Key("float", "positive"),
     "canvas.letter_spacing": Key("float", "nonnegative"),
     "canvas.lift": Key("float", "positive"),
+    "canvas.line_spacing": Key("float", "positive"),
+    "canvas.fit": Key("str", choices=("shrink", "none")),
+    "canvas.min_letter_height": Key("float", "positive"),
+    "text.font": Key("str", choices=_fonts),
+    "text.stroke_order": Key("str", choices=("shortest", "given")),
+    "svg.height": Key("float", "positive"),
     "sim.control_rate": Key("float", "positive"),
     "sim.physics_rate": Key("float", "positive"),
     "tracker.kp": Key("floats", "positive"),

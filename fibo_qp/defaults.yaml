@@ -10,6 +10,16 @@ canvas:
   letter_height: 0.04          # cap height [m]
   letter_spacing: 0.25         # gap between glyphs [letter heights]
   lift: 0.01                   # how far the pen retreats from the plane between strokes [m]
+  line_spacing: 1.6            # distance between the baselines of two lines of text (a newline in TEXT) [letter heights]
+  fit: shrink                  # out of reach: shrink (the largest letter height, to 0.1 mm, and an origin moved in the plane that reach every point) | none (an error)
+  min_letter_height: 0.005     # the smallest letter height (or svg.height) that fitting may choose [m]
+
+text:
+  font: fibo                   # fibo (the repository's letters/) or a Hershey font: futural, rowmans, scripts, ... (fibo-qp letters --font NAME)
+  stroke_order: shortest       # shortest: strokes ordered and turned to shorten the pen-up travel | given: as written
+
+svg:
+  height: 0.04                 # height of an SVG drawing's bounding box on the canvas (fibo-qp draw --svg FILE) [m]
 
 sim:
   control_rate: 500.0      # control ticks per second [Hz]: generator, IK, tracker, trace row

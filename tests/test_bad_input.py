@@ -31,7 +31,8 @@ CASES = [
     ("gains_per_joint", "tracker:\n  kp: [1, 2]\n", None, [], "FI", ["cfg.yaml: tracker.kp = [1, 2]", "3 values"]),
     ("unknown_solver", "ik:\n  solver: gurobi\n", None, [], "FI", ["ik.solver = 'gurobi'", "daqp", "osqp"]),
     ("unknown_robot", None, None, ["--robot", "ur99"], "FI", ["robot = 'ur99'", "unknown robot", "lab_arm"]),
-    ("unknown_glyph", None, None, [], "F#", ["'#'", "available", "F"]),
+    ("unknown_glyph", None, None, [], "F~", ["'~'", "character 2 of 'F~'", "font 'fibo'", "--font futural"]),
+    ("unknown_font", None, None, ["--font", "futurall"], "F", ["futurall", "unknown font", "did you mean 'futural'"]),
     ("empty_text", None, None, [], "", ["text", "empty"]),
     ("empty_stroke", None, {"B": "name: B\nadvance: 0.75\nstrokes:\n  - []\n"}, [], "B", ["B.yaml", "stroke 0"]),
     ("one_point_stroke", None, {"B": "name: B\nadvance: 0.7\nstrokes:\n  - [[0, 0]]\n"}, [], "B", ["stroke 0"]),
@@ -69,7 +70,14 @@ CASES = [
         "FI",
         ["canvas.u", "parallel to canvas.normal"],
     ),
-    ("out_of_reach", "canvas:\n  origin: [0.40, -0.065, 0.0]\n", None, [], "FI", ["out of reach", "letter 'F'"]),
+    (
+        "out_of_reach",
+        "canvas:\n  origin: [0.40, -0.065, 0.0]\n  fit: none\n",
+        None,
+        [],
+        "FI",
+        ["out of reach", "letter 'F'", "the point farthest out", "off by"],
+    ),
     ("bad_usage", None, None, ["--ik", "magic"], "FI", ["--ik", "invalid choice"]),
 ]
 

@@ -321,15 +321,17 @@ def test_text_errors() -> None:
     with pytest.raises(LetterError) as info:
         layout("FI~BO", GLYPHS, canvas)
     message = str(info.value)
-    assert "no glyph for '~' (character 2 of 'FI~BO')" in message
-    assert "available: ' ', '!'" in message and "'0'" in message and "'Z'" in message and "--letters DIR" in message
+    assert "no glyph for '~' (character 3 of 'FI~BO') in font 'fibo'" in message
+    assert "font 'futural' has it (--font futural)" in message and "--letters DIR" in message
 
 
 def test_lower_case_is_drawn_by_capitals_unless_it_has_its_own_glyph() -> None:
     canvas = CANVASES["table"]
     lower = layout("fibo", GLYPHS, canvas)
     upper = layout("FIBO", GLYPHS, canvas)
-    assert [ws.letter for ws in lower] == [ws.letter for ws in upper] == ["F", "F", "I", "B", "B", "O"]
+    # `letter` is the text's own character (docs/fonts.md), the ink the capital's
+    assert [ws.letter for ws in lower] == ["f", "f", "i", "b", "b", "o"]
+    assert [ws.letter for ws in upper] == ["F", "F", "I", "B", "B", "O"]
     for a, b in zip(lower, upper, strict=True):
         np.testing.assert_array_equal(a.start, b.start)
     own = {**GLYPHS, "i": Glyph("i", 0.2, [[(0.1, 0.0), (0.1, 0.6)]])}

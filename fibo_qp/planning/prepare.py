@@ -12,7 +12,7 @@ import os
 import shutil
 import tempfile
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -33,7 +33,7 @@ from fibo_qp.record.trace import write_trace_csv
 from fibo_qp.robot import Robot
 from fibo_qp.scheduling.proximity import ProximityDetector
 from fibo_qp.sim.loop import SimResult, SimSettings, Simulation
-from fibo_qp.text.layout import LETTERS_DIR, WorldStroke, layout, load_glyphs, stroke_points
+from fibo_qp.text.layout import WorldStroke, layout, stroke_points
 from fibo_qp.timing.linear import TimingSettings
 
 STROKE_SPACING = 2e-4
@@ -55,6 +55,8 @@ class Job:
         moves: The timed plan (:class:`~fibo_qp.planning.plan.TimedMove`, and the turns of
             :mod:`fibo_qp.planning.turn` for an arm that holds its pen axis).
         ik_name: ``"qp"`` or ``"analytic"``.
+        report_extras: Fields added to ``report.json`` (``fit``, ``travel_length_m``).
+        strokes_extras: Fields added to ``strokes.json`` (``svg``).
     """
 
     text: str
@@ -64,6 +66,8 @@ class Job:
     strokes: list[Any]
     moves: list[Any]
     ik_name: str
+    report_extras: dict[str, Any] = field(default_factory=dict)
+    strokes_extras: dict[str, Any] = field(default_factory=dict)
 
     def strokes_doc(self) -> dict[str, Any]:
         """The ``strokes.json`` content (CONTRACT.md)."""
@@ -81,6 +85,7 @@ class Job:
                 for j, name in enumerate(r.joint_names)
             },
             "canvas": self.canvas.as_dict(),
+            **self.strokes_extras,
             "strokes": [
                 {"letter": ws.letter, "stroke": ws.stroke, "points": stroke_points(ws, STROKE_SPACING).tolist()}
                 for ws in self.strokes
@@ -176,19 +181,63 @@ def prepare(
     config_path: Path | None = None,
     letters_dirs: list[Path] | None = None,
     overrides: dict[str, Any] | None = None,
+    font: str | None = None,
 ) -> Job:
-    """Load, lay out, plan, preflight and time a drawing.
+    """Load, lay out, plan, preflight and time a drawing (fitted to the reach: :mod:`fibo_qp.planning.fit`).
+
+    Args:
+        font: The font (``--font``); None: the config's ``text.font``.
 
     Raises:
-        FiboQPError: Bad config, letters or robot, or a point of the plan out of reach (exit 2 on the command line).
+        FiboQPError: Bad config, letters, font or robot, or a point of the plan out of reach (exit 2 on the command
+            line).
     """
+    from fibo_qp.text.fonts import load_font
+
     config, robot, canvas = setup(config_path, overrides)
-    glyphs = load_glyphs([LETTERS_DIR, *(letters_dirs or [])])
-    strokes = layout(text, glyphs, canvas)
+    font = font or config["text"]["font"]
+    glyphs = load_font(font, letters_dirs or [])
+
+    def make(c: Canvas, height: float) -> list[WorldStroke]:
+        return layout(text, glyphs, c.replace(letter_height=height), font)
+
+    job, height = planned_job(text, config, robot, canvas, make, canvas.letter_height)
+    job.canvas = job.canvas.replace(letter_height=height)
+    if "fit" in job.report_extras:
+        fit = job.report_extras["fit"]
+        job.report_extras["fit"] = {"letter_height": fit["scale"], "origin": fit["origin"], "reason": fit["reason"]}
+    return job
+
+
+def planned_job(
+    text: str,
+    config: dict[str, Any],
+    robot: Robot,
+    canvas: Canvas,
+    make: Callable[[Canvas, float], list[Any]],
+    scale: float,
+) -> tuple[Job, float]:
+    """The job of a drawing laid out by ``make`` at size ``scale`` [m], ordered, planned and fitted to the reach;
+    and the size used [m]."""
+    from fibo_qp.planning.fit import plan_drawing
+    from fibo_qp.planning.reach import reach_test
+
     p_home = ForwardKinematics(robot).position(robot.q_home)
-    moves = build_plan(strokes, canvas.normal, canvas.lift, p_home)
-    timed = timed_plan(moves, config, robot, canvas)
-    return Job(text, config, robot, canvas, strokes, timed, config["ik"]["backend"])
+    planned = plan_drawing(
+        make,
+        scale,
+        canvas,
+        robot,
+        lambda moves, c: timed_plan(moves, config, robot, c),
+        lambda: reach_test(config, robot, canvas, planner(config, robot, canvas).q_start),
+        p_home,
+        order=config["text"]["stroke_order"] == "shortest",
+    )
+    job = Job(text, config, robot, planned.canvas, planned.strokes, planned.moves, config["ik"]["backend"])
+    job.report_extras["travel_length_m"] = planned.travel
+    if planned.fit is not None:
+        job.report_extras["fit"] = planned.fit
+    return job, planned.scale
 
 
 def prepare_segments(
@@ -327,6 +376,7 @@ def report_for(job: Job, result: SimResult, strokes_doc: dict[str, Any]) -> dict
         lengthened=lengthened,
         limits=ReportLimits(**job.config["report"]),
     )
+    report.update(job.report_extras)
     report["ik_limited_steps"] = result.ik_limited_steps
     report["max_pen_axis_error_deg"] = None
     if job.config["ik"]["axis_cost"] > 0:

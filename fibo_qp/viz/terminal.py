@@ -108,3 +108,11 @@ def print_report(report: dict[str, Any], out_dir: Path, console: Console | None 
         console.print(f"{len(report['lengthened_moves'])} move(s) lengthened to respect the joint limits")
     verdict = f"{good}ok[/]" if report["ok"] else f"{bad}violations found[/]"
     console.print(f"{verdict} - outputs in {out_dir}/")
+
+
+def fit_line(fit: dict[str, Any]) -> str:
+    """The terminal line that says what fitting changed (``report.json``'s ``fit``)."""
+    size = f"svg height {fit['svg_height'] * 1000:.1f} mm" if "svg_height" in fit else None
+    size = size or f"letter height {fit['letter_height'] * 1000:.1f} mm"
+    origin = ", ".join(f"{x:.4f}" for x in fit["origin"])
+    return f"fit: out of reach as configured; drawn with {size}, canvas.origin [{origin}] m ({fit['reason']})"
