@@ -164,7 +164,7 @@ def cmd_draw(args: argparse.Namespace) -> int:
     elif args.svg is not None:
         if args.text is not None:
             return _fail(f"give either TEXT or --svg FILE, not both (got {args.text!r} and --svg {args.svg})")
-        from fibo_qp.text.svg import prepare_svg
+        from fibo_qp.planning.svgjob import prepare_svg
 
         job = prepare_svg(args.svg, args.config, overrides)
     else:
