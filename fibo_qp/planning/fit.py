@@ -223,9 +223,10 @@ def plan_drawing(
     except ReachabilityError as exc:
         failure = exc
     given = make(canvas, scale)
+    given = order_strokes(given) if order else given  # the travel between strokes as the plan will have it
     test = reach()
-    spacing = 0.001 if test.exact else 0.008
-    search = _Search(_shape(given, canvas, scale, spacing / scale), canvas, test, p_home, _reach_radius(robot, canvas))
+    spacing = 0.00025 if test.exact else 0.008  # [m]: chords of 0.25 mm stray ≤ 6 µm from arcs of ≥ 1.4 mm radius
+    search = _Search(_shape(given, canvas, scale, spacing), canvas, test, p_home, _reach_radius(robot, canvas))
     if canvas.fit == "none":
         raise ReachabilityError(f"{failure}; {farthest_out(search.points(scale, np.zeros(2)), test)}") from None
     n_hi = math.floor(scale / GRID + 1e-9)
