@@ -4,7 +4,9 @@ The pen-up travel of a sequence of strokes is ``Σ_i ‖start_{i+1} − end_i‖
 next one's start; the ways from and back to home are not counted). :func:`order_strokes` shortens it as vpype's
 ``linesort`` does: a greedy nearest-neighbour tour (from the first stroke as given, each next stroke the one with
 the nearest free end, turned when that end is its last point), then 2-opt moves that reverse a run of strokes
-(order and direction) while that shortens the travel. Each stroke keeps its ``letter`` and ``stroke`` labels, so
+(order and direction; a run may start at the first stroke, so the tour may start with any stroke) while that
+shortens the travel; the 2-opt runs from the greedy tour and from the given order, and the shorter result is kept.
+Each stroke keeps its ``letter`` and ``stroke`` labels, so
 that ``trace.csv`` and ``strokes.json`` still say what is drawn; a turned stroke is drawn from its end.
 """
 
@@ -19,7 +21,7 @@ import numpy as np
 
 from fibo_qp.paths.segments import Arc, Line, Segment
 
-MAX_PASSES = 50
+MAX_PASSES = 100
 """Most 2-opt passes over the sequence (each pass tries every pair of cut points)."""
 
 
@@ -61,11 +63,12 @@ def _greedy(starts: np.ndarray, ends: np.ndarray) -> list[tuple[int, bool]]:
 
 
 def _two_opt(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """2-opt on oriented strokes with first points ``a`` and last points ``b`` (k, 3), the first stroke fixed.
+    """2-opt on oriented strokes with first points ``a`` and last points ``b`` (k, 3).
 
     Reversing the run i..j (order and direction) replaces the joins (b[i−1] → a[i]) and (b[j] → a[j+1]) by
-    (b[i−1] → b[j]) and (a[i] → a[j+1]). Returns the new order (indices into the input), which strokes are turned
-    relative to the input, and the new a, b.
+    (b[i−1] → b[j]) and (a[i] → a[j+1]); a run that starts at the first stroke has no join before it (the tour
+    may start anywhere). Returns the new order (indices into the input), which strokes are turned relative to the
+    input, and the new a, b.
     """
     n = len(a)
     idx = np.arange(n)
@@ -73,13 +76,14 @@ def _two_opt(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.n
     a, b = a.copy(), b.copy()
     for _ in range(MAX_PASSES):
         improved = False
-        for i in range(1, n):
-            prev = b[i - 1]
-            old_in = np.linalg.norm(a[i] - prev)
+        for i in range(n):
             j = np.arange(i, n)
             nxt = np.vstack([a[i + 1 :], np.full((1, 3), np.nan)])  # a[j+1], none after the last
             old_out = np.where(j < n - 1, np.linalg.norm(b[j] - nxt, axis=1), 0.0)
-            new_in = np.linalg.norm(b[j] - prev, axis=1)
+            if i > 0:
+                old_in, new_in = np.linalg.norm(a[i] - b[i - 1]), np.linalg.norm(b[j] - b[i - 1], axis=1)
+            else:
+                old_in, new_in = 0.0, np.zeros(len(j))
             new_out = np.where(j < n - 1, np.linalg.norm(a[i] - nxt, axis=1), 0.0)
             gain = old_in + old_out - new_in - new_out
             k = int(np.argmax(gain))
@@ -96,7 +100,7 @@ def _two_opt(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.n
 
 
 def order_strokes(strokes: Sequence[Any]) -> list[Any]:
-    """The strokes reordered and turned to shorten the pen-up travel (module docstring); the first stays first.
+    """The strokes reordered and turned to shorten the pen-up travel (module docstring).
 
     Args:
         strokes: Laid-out strokes, each with ``start``, ``end`` [m, world] and ``segments``.
@@ -109,12 +113,16 @@ def order_strokes(strokes: Sequence[Any]) -> list[Any]:
         return list(strokes)
     starts = np.array([ws.start for ws in strokes])
     ends = np.array([ws.end for ws in strokes])
-    tour = _greedy(starts, ends)
-    order = np.array([k for k, _ in tour])
-    turned = np.array([t for _, t in tour])
-    a = np.where(turned[:, None], ends[order], starts[order])
-    b = np.where(turned[:, None], starts[order], ends[order])
-    idx, flip, _, _ = _two_opt(a, b)
-    final = [(int(order[i]), bool(turned[i] ^ f)) for i, f in zip(idx, flip, strict=True)]
-    out = [reversed_stroke(strokes[k]) if t else strokes[k] for k, t in final]
-    return out if travel_length(out) <= travel_length(strokes) else list(strokes)
+    best: list[Any] = list(strokes)
+    given = [(k, False) for k in range(len(strokes))]
+    for tour in (_greedy(starts, ends), given):  # 2-opt from both: each may end in a better local optimum
+        order = np.array([k for k, _ in tour])
+        turned = np.array([t for _, t in tour])
+        a = np.where(turned[:, None], ends[order], starts[order])
+        b = np.where(turned[:, None], starts[order], ends[order])
+        idx, flip, _, _ = _two_opt(a, b)
+        final = [(int(order[i]), bool(turned[i] ^ f)) for i, f in zip(idx, flip, strict=True)]
+        out = [reversed_stroke(strokes[k]) if t else strokes[k] for k, t in final]
+        if travel_length(out) < travel_length(best):
+            best = out
+    return best
