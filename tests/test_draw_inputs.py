@@ -3,6 +3,7 @@ recomputed from trace.csv and strokes.json."""
 
 from __future__ import annotations
 
+import itertools
 import json
 from pathlib import Path
 
@@ -59,7 +60,7 @@ def test_figures_recomputed_from_the_trace(drawn: tuple[str, Path, int]) -> None
     travel = report["travel_length_m"]
     assert travel["after"] <= travel["before"] + 1e-12
     ends = [(np.array(s.points[0]), np.array(s.points[-1])) for s in strokes.strokes]
-    hops = sum(np.linalg.norm(b[0] - a[1]) for a, b in zip(ends, ends[1:], strict=False))
+    hops = sum(np.linalg.norm(b[0] - a[1]) for a, b in itertools.pairwise(ends))
     assert travel["after"] == pytest.approx(hops, abs=1e-9)  # the strokes in the order drawn
 
 
