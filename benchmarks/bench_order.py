@@ -19,8 +19,9 @@ import numpy as np
 from fibo_qp.canvas import Canvas
 from fibo_qp.paths.segments import Line
 from fibo_qp.planning.order import order_strokes, travel_length
+from fibo_qp.strokes import Stroke
 from fibo_qp.text.fonts import load_font
-from fibo_qp.text.layout import WorldStroke, layout, stroke_points
+from fibo_qp.text.layout import layout
 from fibo_qp.text.svg import read_svg, svg_strokes
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -28,22 +29,22 @@ CANVAS = Canvas(origin=np.zeros(3), u=np.array([1.0, 0.0, 0.0]), normal=np.array
                 letter_height=1.0, letter_spacing=0.25, lift=0.01)  # fmt: skip
 
 
-def drawings() -> dict[str, list[WorldStroke]]:
-    out: dict[str, list[WorldStroke]] = {}
+def drawings() -> dict[str, list[Stroke]]:
+    out: dict[str, list[Stroke]] = {}
     for f in sorted((ROOT / "docs" / "examples").glob("*.svg")):
         out[f.name] = svg_strokes(read_svg(f, 1.0), CANVAS, 1.0)
     rng = np.random.default_rng(0)
     lines = []
     for k in range(400):
         a = np.array([*rng.uniform(0, 4, 2), 0.0])
-        lines.append(WorldStroke(f"l{k}", 0, [Line(a, a + np.array([*rng.normal(0, 0.05, 2), 0.0]))]))
+        lines.append(Stroke(f"l{k}", 0, [Line(a, a + np.array([*rng.normal(0, 0.05, 2), 0.0]))]))
     out["400 random lines"] = lines
     out["HELLO, WORLD 42! (fibo)"] = layout("HELLO, WORLD 42!", load_font("fibo"), CANVAS)
     out["Hello, World 42! (futural)"] = layout("Hello, World 42!", load_font("futural"), CANVAS, "futural")
     return out
 
 
-def vpype_travel(strokes: list[WorldStroke], two_opt: bool) -> tuple[float, float] | None:
+def vpype_travel(strokes: list[Stroke], two_opt: bool) -> tuple[float, float] | None:
     """vpype's linesort on the same strokes: (travel [drawing heights], time [s]), or None without vpype."""
     try:
         import vpype as vp
@@ -52,7 +53,7 @@ def vpype_travel(strokes: list[WorldStroke], two_opt: bool) -> tuple[float, floa
         return None
     lc = vp.LineCollection()
     for ws in strokes:
-        pts = stroke_points(ws, 0.01)
+        pts = ws.sample(0.01)
         lc.append(pts[:, 0] + 1j * pts[:, 1])
     doc = vp.Document()
     doc.add(lc, layer_id=1)

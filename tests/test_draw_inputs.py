@@ -12,9 +12,10 @@ import pytest
 from test_draw import dense, nearest
 
 from fibo_qp.cli import main
-from fibo_qp.record.files import read_strokes, read_trace
+from fibo_qp.record.trace import read_trace
+from fibo_qp.strokes import Strokes
 from fibo_qp.text.fonts import load_font
-from fibo_qp.text.layout import layout, stroke_points
+from fibo_qp.text.layout import layout
 
 SMALL_SVG = """<svg xmlns="http://www.w3.org/2000/svg" width="40" height="30">
   <path id="wave" d="M 2 20 C 10 2 20 2 24 14 Q 28 24 36 8"/>
@@ -42,7 +43,7 @@ def test_figures_recomputed_from_the_trace(drawn: tuple[str, Path, int]) -> None
     assert code == 0
     report = json.loads((out / "report.json").read_text())
     trace = read_trace(out / "trace.csv")
-    strokes = read_strokes(out / "strokes.json")
+    strokes = Strokes.read(out / "strokes.json")
     canvas = strokes.canvas
     down = trace.state == "DRAW"
     errs = []
@@ -87,9 +88,9 @@ def test_labels_and_documents(drawn: tuple[str, Path, int]) -> None:
         assert doc["canvas"]["origin"] == fit["origin"] and doc["canvas"]["letter_height"] == fit["letter_height"]
         assert fit["origin"] != [0.40, -0.065, 0.0]
         # strokes.json's canvas reproduces its strokes by the layout formula
-        strokes = read_strokes(out / "strokes.json")
+        strokes = Strokes.read(out / "strokes.json")
         expected = {(ws.letter, ws.stroke): ws for ws in layout("FI", load_font("fibo"), strokes.canvas)}
         for s in strokes.strokes:
-            pts = stroke_points(expected[s.letter, s.stroke], 2e-4)
+            pts = expected[s.letter, s.stroke].sample(2e-4)
             ours = np.array(s.points)
             assert np.allclose(ours, pts, atol=1e-12) or np.allclose(ours, pts[::-1], atol=1e-12)

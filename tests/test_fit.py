@@ -60,7 +60,7 @@ def test_fit_shrinks_moves_and_every_point_of_the_plan_is_reachable(fitted, lab_
     for p in pts[::7]:  # the closed form solves them, inside the joint ranges
         q = kin.ipk(p)
         assert np.all(q >= lab_arm.q_lower) and np.all(q <= lab_arm.q_upper)
-    doc = fitted.strokes_doc()
+    doc = fitted.drawing_strokes().to_dict()
     assert doc["canvas"]["letter_height"] == fit["letter_height"] and doc["canvas"]["origin"] == fit["origin"]
 
 

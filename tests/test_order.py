@@ -9,14 +9,14 @@ import pytest
 
 from fibo_qp.paths.segments import Arc, Line
 from fibo_qp.planning.order import order_strokes, reversed_stroke, travel_length
-from fibo_qp.text.layout import WorldStroke, stroke_points
+from fibo_qp.strokes import Stroke
 
 
-def line(a: tuple[float, float], b: tuple[float, float], k: int) -> WorldStroke:
-    return WorldStroke(f"s{k}", 0, [Line(np.array([*a, 0.0]), np.array([*b, 0.0]))])
+def line(a: tuple[float, float], b: tuple[float, float], k: int) -> Stroke:
+    return Stroke(f"s{k}", 0, [Line(np.array([*a, 0.0]), np.array([*b, 0.0]))])
 
 
-def brute_force(strokes: list[WorldStroke]) -> float:
+def brute_force(strokes: list[Stroke]) -> float:
     """The shortest travel over every order and direction."""
     best = np.inf
     for perm in itertools.permutations(strokes):
@@ -42,7 +42,7 @@ def test_order_is_never_longer_and_near_the_optimum_on_small_cases(seed: int) ->
     assert sorted(ws.letter for ws in ordered) == sorted(ws.letter for ws in strokes)
     by = {ws.letter: ws for ws in strokes}
     for ws in ordered:
-        a, b = stroke_points(ws, 0.01), stroke_points(by[ws.letter], 0.01)
+        a, b = ws.sample(0.01), by[ws.letter].sample(0.01)
         assert np.allclose(a, b) or np.allclose(a, b[::-1])
 
 
@@ -57,7 +57,7 @@ def test_a_row_of_strokes_drawn_back_and_forth_is_sorted_into_a_zigzag() -> None
 
 def test_a_turned_arc_is_the_same_arc() -> None:
     arc = Arc(np.array([1.0, 0, 0]), np.array([0.0, 1, 0]), np.array([-1.0, 0, 0]))
-    back = reversed_stroke(WorldStroke("o", 0, [arc]))
+    back = reversed_stroke(Stroke("o", 0, [arc]))
     (seg,) = back.segments
     assert isinstance(seg, Arc)
     np.testing.assert_allclose(seg.center, arc.center, atol=1e-15)

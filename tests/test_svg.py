@@ -12,7 +12,6 @@ from scipy.spatial import cKDTree
 from fibo_qp.canvas import Canvas
 from fibo_qp.cli import main
 from fibo_qp.paths.segments import Arc, Line
-from fibo_qp.text.layout import stroke_points
 from fibo_qp.text.svg import SvgError, read_svg, svg_strokes
 
 ALL_KINDS = """<svg xmlns="http://www.w3.org/2000/svg" width="200" height="160">
@@ -76,7 +75,7 @@ def test_strokes_follow_an_independent_dense_sampling_within_10_um(svg_file: Pat
     assert len(strokes) == len(samples) == 10  # one stroke per subpath (the second path has two)
     for ws, (_, pts) in zip(strokes, samples, strict=True):
         truth = to_world(pts, box)
-        ours = stroke_points(ws, 2e-6)  # our lines and arcs, densely
+        ours = ws.sample(2e-6)  # our lines and arcs, densely
         # both ways: the SVG's curve is within 10 µm of our stroke, and our stroke within 10 µm of the curve
         # (sample spacings: ours 2 µm, the SVG's < 1 µm per segment)
         d_truth = cKDTree(ours).query(truth)[0]
@@ -98,7 +97,7 @@ def test_cubic_against_bernstein_with_the_transforms_multiplied_out(svg_file: Pa
     drawing = read_svg(svg_file, HEIGHT)
     (cubic,) = [ws for ws in svg_strokes(drawing, CANVAS, HEIGHT) if ws.letter == "cubic"]
     assert all(isinstance(seg, Arc) for seg in cubic.segments) and len(cubic.segments) > 4
-    d = cKDTree(stroke_points(cubic, 2e-6)).query(to_world(curve[:, :2], drawing.box))[0]
+    d = cKDTree(cubic.sample(2e-6)).query(to_world(curve[:, :2], drawing.box))[0]
     assert d.max() < 1e-5
 
 
@@ -122,7 +121,7 @@ def test_labels_lines_and_circles(svg_file: Path) -> None:
 
 def test_height_and_bottom_left_corner(svg_file: Path) -> None:
     strokes = svg_strokes(read_svg(svg_file, HEIGHT), CANVAS, 0.025)
-    uv = CANVAS.to_plane(np.concatenate([stroke_points(ws, 1e-4) for ws in strokes]))
+    uv = CANVAS.to_plane(np.concatenate([ws.sample(1e-4) for ws in strokes]))
     assert uv[:, 1].max() - uv[:, 1].min() == pytest.approx(0.025, abs=2e-6)
     assert uv[:, 0].min() == pytest.approx(0.0, abs=2e-6) and uv[:, 1].min() == pytest.approx(0.0, abs=2e-6)
 

@@ -29,7 +29,6 @@ from fibo_qp.errors import ReachabilityError
 from fibo_qp.planning.order import order_strokes, travel_length
 from fibo_qp.planning.plan import build_plan
 from fibo_qp.planning.reach import ReachTest
-from fibo_qp.text.layout import stroke_points
 
 GRID = 1e-4
 """The grid [m] of sizes that fitting chooses from (0.1 mm)."""
@@ -72,7 +71,7 @@ class _Shape:
 
 
 def _shape(strokes: list[Any], canvas: Canvas, scale: float, spacing: float) -> _Shape:
-    down = np.concatenate([stroke_points(ws, spacing) for ws in strokes])
+    down = np.concatenate([ws.sample(spacing) for ws in strokes])
     ups = [np.zeros((0, 3))]
     for a, b in itertools.pairwise(strokes):
         n = max(2, math.ceil(np.linalg.norm(b.start - a.end) / (4 * spacing)) + 1)

@@ -38,8 +38,8 @@ def reverse_segment(seg: Segment) -> Segment:
 
 
 def reversed_stroke(ws: Any) -> Any:
-    """A laid-out stroke (:class:`~fibo_qp.text.layout.WorldStroke`) drawn the other way, same labels."""
-    return dataclasses.replace(ws, segments=[reverse_segment(s) for s in reversed(ws.segments)])
+    """A laid-out stroke (:class:`~fibo_qp.strokes.Stroke`) drawn the other way, same labels."""
+    return dataclasses.replace(ws, segments=[reverse_segment(s) for s in reversed(ws.segments)], _points=None)
 
 
 def _greedy(starts: np.ndarray, ends: np.ndarray) -> list[tuple[int, bool]]:
@@ -81,7 +81,8 @@ def _two_opt(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.n
             nxt = np.vstack([a[i + 1 :], np.full((1, 3), np.nan)])  # a[j+1], none after the last
             old_out = np.where(j < n - 1, np.linalg.norm(b[j] - nxt, axis=1), 0.0)
             if i > 0:
-                old_in, new_in = np.linalg.norm(a[i] - b[i - 1]), np.linalg.norm(b[j] - b[i - 1], axis=1)
+                old_in = float(np.linalg.norm(a[i] - b[i - 1]))
+                new_in = np.linalg.norm(b[j] - b[i - 1], axis=1)
             else:
                 old_in, new_in = 0.0, np.zeros(len(j))
             new_out = np.where(j < n - 1, np.linalg.norm(a[i] - nxt, axis=1), 0.0)

@@ -6,14 +6,14 @@ from pathlib import Path
 from typing import Any
 
 from fibo_qp.canvas import Canvas
-from fibo_qp.planning.prepare import Job, planned_job, setup
-from fibo_qp.text.layout import WorldStroke
+from fibo_qp.planning.prepare import ConfigSource, Job, planned_job, setup
+from fibo_qp.strokes import Stroke
 from fibo_qp.text.svg import read_svg, svg_strokes
 
 
 def prepare_svg(
     svg_path: Path | str,
-    config_path: Path | None = None,
+    config_path: ConfigSource = None,
     overrides: dict[str, Any] | None = None,
 ) -> Job:
     """Read, place, order, plan, preflight and time an SVG drawing (fitted to the reach: ``svg.height`` shrinks).
@@ -29,11 +29,11 @@ def prepare_svg(
     height = float(config["svg"]["height"])
     drawing = read_svg(svg_path, height)
 
-    def make(c: Canvas, h: float) -> list[WorldStroke]:
+    def make(c: Canvas, h: float) -> list[Stroke]:
         return svg_strokes(drawing, c, h)
 
     job, used = planned_job(Path(svg_path).name, config, robot, canvas, make, height)
-    job.strokes_extras["svg"] = {"file": str(svg_path), "height": used}
+    job.extra["svg"] = {"file": str(svg_path), "height": used}
     if "fit" in job.report_extras:
         fit = job.report_extras["fit"]
         job.report_extras["fit"] = {

@@ -9,14 +9,12 @@ from the letter files, read and checked by
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
-
 import numpy as np
 
 from fibo_qp.canvas import Canvas
 from fibo_qp.errors import LetterError
-from fibo_qp.paths.segments import Arc, Line, Segment, sample
+from fibo_qp.paths.segments import Arc, Line, Segment
+from fibo_qp.strokes import Stroke
 from fibo_qp.text.glyphs import (
     LETTERS_DIR,
     POINT_TOLERANCE,
@@ -36,54 +34,18 @@ __all__ = [
     "Glyph",
     "GlyphArc",
     "Point",
-    "WorldStroke",
     "glyph_for",
     "layout",
     "load_glyph",
     "load_glyphs",
-    "stroke_points",
 ]
-
-
-@dataclass(frozen=True)
-class WorldStroke:
-    """One stroke laid out on the canvas: drawn pen-down from :attr:`start` to :attr:`end`.
-
-    Attributes:
-        letter: The character of the text drawn (``"e"`` even when the glyph ``E`` draws it); for an SVG drawing,
-            the element's id or ``svg<k>``.
-        stroke: The stroke's index within the glyph (from 0).
-        segments: Its path in world coordinates [m], on the plane: :class:`~fibo_qp.paths.segments.Line` and
-            :class:`~fibo_qp.paths.segments.Arc`, each starting where the previous one ends.
-        position: Index of the character in the text (from 0).
-    """
-
-    letter: str
-    stroke: int
-    segments: list[Segment]
-    position: int = 0
-
-    @property
-    def start(self) -> np.ndarray:
-        """First point [m, world], shape (3,)."""
-        return self.segments[0].start
-
-    @property
-    def end(self) -> np.ndarray:
-        """Last point [m, world], shape (3,)."""
-        return self.segments[-1].end
-
-    @property
-    def length(self) -> float:
-        """Length along the stroke [m]."""
-        return sum(seg.length for seg in self.segments)
 
 
 def _names(glyphs: dict[str, Glyph]) -> str:
     return ", ".join(repr(n) for n in sorted(glyphs))
 
 
-def layout(text: str, glyphs: dict[str, Glyph], canvas: Canvas, font: str = "fibo") -> list[WorldStroke]:
+def layout(text: str, glyphs: dict[str, Glyph], canvas: Canvas, font: str = "fibo") -> list[Stroke]:
     """Place ``text`` on the canvas: the world strokes that draw it, in writing order.
 
     Glyph i of line k (a newline in ``text`` starts a new line; k = 0 for the first) lands at
@@ -117,7 +79,7 @@ def layout(text: str, glyphs: dict[str, Glyph], canvas: Canvas, font: str = "fib
             raise _missing(text, k, char, font)
         chosen.append(glyph)
 
-    strokes: list[WorldStroke] = []
+    strokes: list[Stroke] = []
     offset, line = 0.0, 0  # offset_k,i [cap heights], k
     for k, glyph in enumerate(chosen):
         if glyph is None:  # a newline
@@ -126,7 +88,7 @@ def layout(text: str, glyphs: dict[str, Glyph], canvas: Canvas, font: str = "fib
         shift = (offset, -line * canvas.line_spacing)
         for s, entries in enumerate(glyph.strokes):
             segments = _place_stroke(glyph, s, entries, shift, canvas)
-            strokes.append(WorldStroke(letter=text[k], stroke=s, segments=segments, position=k))
+            strokes.append(Stroke(letter=text[k], stroke=s, segments=segments, position=k))
         offset += glyph.advance + canvas.letter_spacing
     if not strokes:
         raise LetterError(f"the text {text!r} draws nothing (no glyph in it has strokes): give a letter to draw")
@@ -174,20 +136,3 @@ def _place_stroke(
     if not segments:
         raise LetterError(f"glyph {glyph.name!r}: stroke {s}: the stroke has one point: give it at least two")
     return segments
-
-
-def stroke_points(world_stroke: WorldStroke, spacing: float = 0.001) -> np.ndarray:
-    """Points along a stroke, both ends included, no more than ``spacing`` apart (for ``strokes.json``).
-
-    Args:
-        world_stroke: A laid-out stroke.
-        spacing: The largest distance between neighbouring points [m], > 0.
-
-    Returns:
-        World points [m], shape (k, 3), in drawing order; a corner between segments appears once.
-    """
-    if not (math.isfinite(spacing) and spacing > 0.0):
-        raise ValueError(f"spacing must be a finite number > 0 [m], got {spacing}")
-    parts = [sample(world_stroke.segments[0], spacing)]
-    parts += [sample(seg, spacing)[1:] for seg in world_stroke.segments[1:]]
-    return np.concatenate(parts)

@@ -29,7 +29,7 @@ import numpy as np
 from fibo_qp.canvas import Canvas
 from fibo_qp.errors import FiboQPError
 from fibo_qp.paths.segments import Arc, Line, Segment
-from fibo_qp.text.layout import WorldStroke
+from fibo_qp.strokes import Stroke
 
 TOLERANCE = 5e-6
 """How far [m] a drawn curve may stray from the SVG's (at the configured ``svg.height``; fitting only shrinks):
@@ -183,7 +183,7 @@ def _pieces(segs: list[Any], tol: float, se: Any) -> list[Piece]:
     return out
 
 
-def svg_strokes(drawing: SvgDrawing, canvas: Canvas, height: float) -> list[WorldStroke]:
+def svg_strokes(drawing: SvgDrawing, canvas: Canvas, height: float) -> list[Stroke]:
     """The drawing's strokes on the canvas at ``height`` [m] (module docstring's placement)."""
     x0, y0, _, y1 = drawing.box
     k = height / (y1 - y0)
@@ -198,5 +198,5 @@ def svg_strokes(drawing: SvgDrawing, canvas: Canvas, height: float) -> list[Worl
         for piece in s.pieces:
             w = [place(p) for p in piece]
             segments.append(Line(w[0], w[1]) if len(w) == 2 else Arc(w[0], w[1], w[2]))
-        out.append(WorldStroke(letter=s.letter, stroke=s.stroke, segments=segments, position=n))
+        out.append(Stroke(letter=s.letter, stroke=s.stroke, segments=segments, position=n))
     return out
