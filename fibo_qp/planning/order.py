@@ -114,16 +114,18 @@ def order_strokes(strokes: Sequence[Any]) -> list[Any]:
         return list(strokes)
     starts = np.array([ws.start for ws in strokes])
     ends = np.array([ws.end for ws in strokes])
-    best: list[Any] = list(strokes)
+    best, best_travel = None, travel_length(strokes)
     given = [(k, False) for k in range(len(strokes))]
     for tour in (_greedy(starts, ends), given):  # 2-opt from both: each may end in a better local optimum
         order = np.array([k for k, _ in tour])
         turned = np.array([t for _, t in tour])
         a = np.where(turned[:, None], ends[order], starts[order])
         b = np.where(turned[:, None], starts[order], ends[order])
-        idx, flip, _, _ = _two_opt(a, b)
-        final = [(int(order[i]), bool(turned[i] ^ f)) for i, f in zip(idx, flip, strict=True)]
-        out = [reversed_stroke(strokes[k]) if t else strokes[k] for k, t in final]
-        if travel_length(out) < travel_length(best):
-            best = out
-    return best
+        idx, flip, a, b = _two_opt(a, b)
+        travel = float(np.linalg.norm(a[1:] - b[:-1], axis=1).sum())
+        if travel < best_travel:
+            best_travel = travel
+            best = [(int(order[i]), bool(turned[i] ^ f)) for i, f in zip(idx, flip, strict=True)]
+    if best is None:
+        return list(strokes)
+    return [reversed_stroke(strokes[k]) if t else strokes[k] for k, t in best]
