@@ -140,14 +140,14 @@ def run_cli(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
 
 def test_unreachable_canvas_exit_2_one_line_no_files(tmp_path: Path) -> None:
     cfg = tmp_path / "far.yaml"
-    cfg.write_text("canvas:\n  origin: [0.45, -0.065, 0.0]\n")
+    cfg.write_text("canvas:\n  origin: [0.45, -0.065, 0.0]\n  fit: none\n")  # no fitting into reach
     out = tmp_path / "out"
     proc = run_cli("draw", "FI", "--config", str(cfg), "--out", str(out), cwd=tmp_path)
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1, proc.stderr
     assert lines[0].startswith("fibo-qp: error: letter 'F' stroke 0")
-    assert "out of reach" in lines[0] and "mm" in lines[0]
+    assert "out of reach" in lines[0] and "the point farthest out" in lines[0] and "off by" in lines[0]
     assert "Traceback" not in proc.stderr
     assert not out.exists()
     assert list(tmp_path.iterdir()) == [cfg]
