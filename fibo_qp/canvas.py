@@ -120,15 +120,9 @@ class Canvas:
         lift = self._scalar("lift", self.lift)
         line_spacing = self._scalar("line_spacing", self.line_spacing)
         min_letter_height = self._scalar("min_letter_height", self.min_letter_height)
-        if not line_spacing > 0.0:
-            raise ConfigError(
-                f"{src}: canvas.line_spacing = {_fmt(line_spacing)}: must be > 0: give {KEYS['line_spacing']}"
-            )
-        if not min_letter_height > 0.0:
-            raise ConfigError(
-                f"{src}: canvas.min_letter_height = {_fmt(min_letter_height)}: must be > 0: give "
-                f"{KEYS['min_letter_height']}"
-            )
+        for key, x in (("line_spacing", line_spacing), ("min_letter_height", min_letter_height)):
+            if not x > 0.0:
+                raise ConfigError(f"{src}: canvas.{key} = {_fmt(x)}: must be > 0: give {KEYS[key]}")
         if self.fit not in FITS:
             raise ConfigError(f"{src}: canvas.fit = {_fmt(self.fit)}: choose one of: {', '.join(FITS)}")
 

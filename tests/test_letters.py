@@ -15,7 +15,8 @@ from hypothesis import strategies as st
 from fibo_qp.canvas import Canvas
 from fibo_qp.errors import LetterError
 from fibo_qp.paths.segments import Arc, Line
-from fibo_qp.text.glyphs import LETTERS_DIR, Glyph, GlyphArc, file_stem, load_glyph, load_glyphs
+from fibo_qp.text.filenames import file_stem
+from fibo_qp.text.glyphs import LETTERS_DIR, Glyph, GlyphArc, load_glyph, load_glyphs
 from fibo_qp.text.layout import layout
 
 LETTER_FILES = sorted(LETTERS_DIR.glob("*.yaml"))

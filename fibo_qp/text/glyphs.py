@@ -42,29 +42,6 @@ POINT_TOLERANCE = 1e-6  # glyph points closer than this are the same point [cap 
 
 Point = tuple[float, float]  # a glyph-plane point (x, y) [cap heights]
 
-FILE_NAMES: dict[str, str] = {
-    " ": "space",
-    ".": "period",
-    ",": "comma",
-    "!": "exclamation",
-    "?": "question",
-    "-": "hyphen",
-    ":": "colon",
-    ";": "semicolon",
-    "'": "apostrophe",
-    '"': "quote",
-    "(": "parenleft",
-    ")": "parenright",
-    "/": "slash",
-    "+": "plus",
-    "=": "equals",
-    "&": "ampersand",
-    "#": "hash",
-}
-"""The file name (without ``.yaml``) of the glyph of a character that is not filesystem-safe; a letter or digit
-is its own file name (``B.yaml``, ``0.yaml``). The loader reads the character from ``name:``, not from the file
-name: this is the repository's naming convention (:func:`file_stem`)."""
-
 _KEYS = ("name", "advance", "strokes")
 _ARC_HINT = "a point [x, y] or {arc: {via: [x, y], to: [x, y]}}"
 
@@ -369,11 +346,6 @@ def load_glyphs(dirs: Sequence[Path | str] = (LETTERS_DIR,)) -> dict[str, Glyph]
             seen[glyph.name] = file
             glyphs[glyph.name] = glyph
     return dict(sorted(glyphs.items()))
-
-
-def file_stem(char: str) -> str:
-    """The repository's file name (without ``.yaml``) for the glyph of ``char``: see :data:`FILE_NAMES`."""
-    return FILE_NAMES.get(char, char)
 
 
 def glyph_for(char: str, glyphs: dict[str, Glyph]) -> Glyph | None:
