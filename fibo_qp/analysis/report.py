@@ -101,7 +101,6 @@ def build_report(job: Job, result: SimResult) -> Report:
         lengthened=lengthened,
         limits=limits,
     )
-    data.update(job.report_extras)  # fit, travel_length_m (docs/fitting.md, docs/fonts.md)
     data["ik_limited_steps"] = result.ik_limited_steps
     data["max_pen_axis_error_deg"] = _pen_axis_error(job, result, limits, data["violations"])
     faults = Faults.from_mapping(cfg["faults"])
@@ -110,6 +109,7 @@ def build_report(job: Job, result: SimResult) -> Report:
         tr = result.trace
         error = np.linalg.norm(tr.p - tr.p_ref, axis=1)
         data["push"] = push_recovery(tr.t, error, faults, cfg["report"]["max_path_error_mm"] * 1e-3)
+    job.extend_report(result, data)
     data["ok"] = not data["violations"]
     return Report(data)
 

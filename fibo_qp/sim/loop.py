@@ -222,6 +222,11 @@ class Simulation:
     def solve_ik(self) -> None:
         """Inverse kinematics: the joint reference q_r, q̇_r for the look-ahead (a failure is a FAULT)."""
         inject, n = self.injector, self.robot.nq
+        joint = self.move.joint_reference(self.t - self.t_move) if self.move is not None else None
+        if joint is not None:  # planned in joint space: q_r is the move's; the IK takes over from it afterwards
+            self.point = joint
+            self.ik.reset(joint.q)
+            return
         if inject is not None and inject.ik_failure_due(self.t):
             q_bad = self.point.q.copy()
             q_bad[0] = self.robot.q_upper[0] + 0.1  # outside the range: the range limit is infeasible
@@ -266,6 +271,7 @@ class Simulation:
             self.point.dq,
             self.data.site_xpos[self.robot.pen_site_id],  # the true pen tip (equals p unless the sensors are noisy)
             self.ref.p,
+            effort=self.js.effort,
         )
 
     def physics(self) -> None:
