@@ -146,7 +146,7 @@ def test_unreachable_canvas_exit_2_one_line_no_files(tmp_path: Path) -> None:
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1, proc.stderr
-    assert lines[0].startswith("fibo-qp: error: letter 'F' stroke 0")
+    assert lines[0].startswith("fibo-qp: error: letter 'F' stroke ")  # the first stroke drawn, in the order chosen
     assert "out of reach" in lines[0] and "the point farthest out" in lines[0] and "off by" in lines[0]
     assert "Traceback" not in proc.stderr
     assert not out.exists()
