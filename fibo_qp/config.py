@@ -21,6 +21,11 @@ from fibo_qp.errors import ConfigError
 
 DEFAULTS_PATH = Path(__file__).resolve().parent / "defaults.yaml"
 
+try:  # libyaml's parser when PyYAML has it (about 10x faster), the same safe constructor either way
+    from yaml import CSafeLoader as SafeLoader
+except ImportError:  # pragma: no cover
+    from yaml import SafeLoader  # type: ignore[assignment]
+
 
 # --- key specifications -----------------------------------------------------------------------------------------
 @dataclass(frozen=True)
@@ -113,6 +118,8 @@ SPEC: dict[str, Key] = {
     "faults.stall_at": Key("float", "nonnegative"),
 }
 SECTIONS = sorted({k.split(".")[0] for k in SPEC if "." in k})
+LARGEST = 1e9
+"""The largest magnitude of a number in a config or via-point file (SI units): beyond it, squares overflow."""
 
 
 # --- loading and merging ----------------------------------------------------------------------------------------
@@ -129,7 +136,7 @@ def read_yaml(path: Path) -> dict[str, Any]:
     except UnicodeDecodeError:
         raise ConfigError(f"{path}: not UTF-8 text; save it as UTF-8") from None
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=SafeLoader)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
@@ -225,6 +232,8 @@ def _check_leaf(key: str, value: Any, spec: Key, source: str) -> None:
         numbers = [value]
     if not all(math.isfinite(x) for x in numbers):
         raise ConfigError(f"{where}: must be finite (no NaN or inf)")
+    if spec.kind != "int" and any(abs(x) > LARGEST for x in numbers):
+        raise ConfigError(f"{where}: too large; no setting needs more than {LARGEST:g} in magnitude")
     bad = {
         "positive": (lambda x: x <= 0, "must be > 0"),
         "nonnegative": (lambda x: x < 0, "must be >= 0"),
@@ -237,12 +246,17 @@ def _check_leaf(key: str, value: Any, spec: Key, source: str) -> None:
 def load_config(
     user_path: Path | Mapping[str, Any] | None = None,
     overrides: Mapping[str, Any] | None = None,
+    robot_from: str = "--robot",
 ) -> dict[str, Any]:
     """The full, validated config: defaults ← robot folder's ``config.yaml`` ← ``user_path`` ← ``overrides``.
+
+    A ``robot`` in the user's file that disagrees with the one of ``overrides`` is an error (the file's canvas,
+    gains and costs were meant for its own robot).
 
     Args:
         user_path: The user's YAML file (``--config``), partial; or a mapping of the same shape (the Python API).
         overrides: Values from the command line, e.g. ``{"robot": "lab_arm", "ik": {"backend": "analytic"}}``.
+        robot_from: Where ``overrides``' robot came from, as errors name it (``--robot``, or a via-point file).
 
     Raises:
         ConfigError: Any layer is invalid; the message names the layer's file.
@@ -258,6 +272,11 @@ def load_config(
     validate(user, user_source)
     cli = dict(overrides or {})
     validate(cli, "command line")
+    if "robot" in cli and "robot" in user and cli["robot"] != user["robot"]:
+        raise ConfigError(
+            f"{user_source}: robot = {user['robot']!r}, but {robot_from} {cli['robot']}: a config holds one robot's "
+            f"canvas and gains; use 'fibo-qp config --robot {cli['robot']}' for that robot's, or drop {robot_from}"
+        )
     robot = cli.get("robot", user.get("robot", defaults["robot"]))
     robot_cfg_path = MODELS_DIR / robot / "config.yaml"
     robot_cfg = read_yaml(robot_cfg_path) if robot_cfg_path.is_file() else {}

@@ -76,7 +76,7 @@ CASES = [
         None,
         [],
         "FI",
-        ["out of reach", "letter 'F'", "the point farthest out", "off by"],
+        ["out of reach", "letter 'F'", "farthest point", "off by"],
     ),
     ("bad_usage", None, None, ["--ik", "magic"], "FI", ["--ik", "invalid choice"]),
 ]

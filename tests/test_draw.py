@@ -116,7 +116,7 @@ def test_pen_lifted_between_strokes(drawn: tuple[str, Path, int]) -> None:
     _, out, _ = drawn
     trace = read_trace(out / "trace.csv")
     canvas = Strokes.read(out / "strokes.json").canvas
-    away = ~np.isin(trace.state, ["DRAW", "PEN_DOWN", "PEN_UP"])
+    away = ~np.isin(trace.state, ["DRAW", "LOWER", "RAISE"])
     assert away[0] and away[-1]
     height = canvas.distance(trace.p[away])
     assert height.min() >= canvas.lift - 2e-4  # [m] within 0.2 mm of the lift (tracking error)
@@ -147,7 +147,7 @@ def test_unreachable_canvas_exit_2_one_line_no_files(tmp_path: Path) -> None:
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1, proc.stderr
     assert lines[0].startswith("fibo-qp: error: letter 'F' stroke ")  # the first stroke drawn, in the order chosen
-    assert "out of reach" in lines[0] and "the point farthest out" in lines[0] and "off by" in lines[0]
+    assert "out of reach" in lines[0] and "farthest point" in lines[0] and "off by" in lines[0]
     assert "Traceback" not in proc.stderr
     assert not out.exists()
     assert list(tmp_path.iterdir()) == [cfg]
@@ -178,10 +178,14 @@ def test_letter_needing_csv_quotes_and_no_stale_outputs(tmp_path: Path) -> None:
     out = tmp_path / "out"
     out.mkdir()
     (out / "video.mp4").write_bytes(b"an earlier run's video")
+    (out / ".fibo-qp-outputs").write_text("trace.csv\nvideo.mp4\n")  # the earlier run's manifest lists it
+    (out / "notes.txt").write_text("the user's own file")
     assert main(["draw", "I,", "--letters", str(glyphs), "--ik", "analytic", "--out", str(out)]) == 0
     trace = read_trace(out / "trace.csv")
     assert "," in set(trace.letter) and "I" in set(trace.letter)
     assert not (out / "video.mp4").exists()
+    assert (out / "notes.txt").read_text() == "the user's own file"
+    assert "video.mp4" not in (out / ".fibo-qp-outputs").read_text().split()
 
 
 def test_joint_space_proximity_keeps_the_budgets(tmp_path: Path) -> None:

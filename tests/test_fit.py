@@ -10,7 +10,7 @@ from fibo_qp.kinematics.analytic import AnalyticKinematics
 from fibo_qp.kinematics.forward import ForwardKinematics
 from fibo_qp.planning.fit import GRID, _Search, _shape
 from fibo_qp.planning.prepare import prepare
-from fibo_qp.planning.reach import AXIS_CLEARANCE, REACH_MARGIN, AnalyticReach
+from fibo_qp.planning.reachtest import AXIS_CLEARANCE, REACH_MARGIN, AnalyticReach
 from fibo_qp.robot import Robot
 from fibo_qp.text.fonts import load_font
 from fibo_qp.text.layout import layout
@@ -96,7 +96,7 @@ def test_a_letter_height_larger_by_a_tenth_of_a_mm_fits_nowhere(fitted, lab_arm:
 
 
 def test_fit_none_and_no_fit_at_the_smallest_height_are_errors() -> None:
-    with pytest.raises(ReachabilityError, match=r"the point farthest out, \[.*\] m, is off by \d+\.\d mm"):
+    with pytest.raises(ReachabilityError, match=r"its farthest point \[.*\] m is off by \d+(\.\d+)? mm"):
         prepare(TEXT, overrides={"canvas": {"fit": "none"}})
     with pytest.raises(ReachabilityError, match=r"does not fit even at canvas.min_letter_height = 0.005 m"):
         prepare("FI", overrides={"canvas": {"origin": [0.1, 0.0, 0.5]}})

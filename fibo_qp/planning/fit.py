@@ -5,7 +5,7 @@
 and ``canvas.fit`` is ``shrink``, it chooses the largest size ``scale`` (letter height, or ``svg.height``) on a
 0.1 mm grid, not below ``canvas.min_letter_height``, and an origin moved within the plane, that make every point of
 the drawing — pen down on the plane, and pen up at ``lift`` along its travel, the ways from and back to home
-included — reachable by the cheap reach test (:mod:`fibo_qp.planning.reach`); the preflight then confirms it (and,
+included — reachable by the cheap reach test (:mod:`fibo_qp.planning.reachtest`); the preflight then confirms it (and,
 should it still refuse, the size is lowered by 1 % at a time).
 
 The search, for each size tried (by bisection on the 0.1 mm grid): the origin as configured; the origin that centres
@@ -28,7 +28,7 @@ from fibo_qp.canvas import Canvas
 from fibo_qp.errors import ReachabilityError
 from fibo_qp.planning.order import order_strokes, travel_length
 from fibo_qp.planning.plan import build_plan
-from fibo_qp.planning.reach import ReachTest
+from fibo_qp.planning.reachtest import ReachTest
 
 GRID = 1e-4
 """The grid [m] of sizes that fitting chooses from (0.1 mm)."""
@@ -221,13 +221,13 @@ def plan_drawing(
         return Planned(strokes, canvas, scale, moves, None, travel)
     except ReachabilityError as exc:
         failure = exc
+    if canvas.fit == "none":
+        raise failure  # the preflight's message names the plan's farthest point out of reach and by how much
     given = make(canvas, scale)
     given = order_strokes(given) if order else given  # the travel between strokes as the plan will have it
     test = reach()
     spacing = 0.00025 if test.exact else 0.008  # [m]: chords of 0.25 mm stray ≤ 6 µm from arcs of ≥ 1.4 mm radius
     search = _Search(_shape(given, canvas, scale, spacing), canvas, test, p_home, _reach_radius(robot, canvas))
-    if canvas.fit == "none":
-        raise ReachabilityError(f"{failure}; {farthest_out(search.points(scale, np.zeros(2)), test)}") from None
     n_hi = math.floor(scale / GRID + 1e-9)
     n_lo = math.ceil(canvas.min_letter_height / GRID - 1e-9)
     shifts = {n_hi: search.shift_for(n_hi * GRID)}
