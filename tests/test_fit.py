@@ -74,7 +74,7 @@ def test_a_letter_height_larger_by_a_tenth_of_a_mm_fits_nowhere(fitted, lab_arm:
     ahead = p_home[:2] / np.linalg.norm(p_home[:2])
     strokes = [ws for ws in fitted.strokes]  # the order drawn (similar at any size)
     shape = _shape(strokes, fitted.canvas, h, 1e-3)
-    search = _Search(shape, canvas0, AnalyticReach(kin, p_home), p_home, 0.6)
+    search = _Search(shape, canvas0, AnalyticReach(kin, p_home), p_home, (np.zeros(3), 0.6))
     assert search.shape.down.shape[0] > 500
 
     def best(scale: float) -> float:

@@ -280,7 +280,7 @@ def test_the_mutator_is_deterministic_and_varied() -> None:
 FOUND = [
     ("plan", "canvas:\n  origin: [1.9e+299, -0.065, 0.0]\n", "too large"),  # OverflowError in the grid
     ("plan", "canvas:\n  lift: 1.0e+298\n", "too large"),
-    ("plan", "canvas:\n  origin: [1.0e+8, -0.065, 0.0]\n", "out of reach"),
+    ("plan", "canvas:\n  origin: [1.0e+8, -0.065, 0.0]\n  fit: none\n", "out of reach"),  # (fit: shrink moves it in)
     ("plan", "trajectory:\n  travel_speed: 2.0e-13\n", "over 3600 s"),  # MemoryError: 9 TiB of check times
     ("plan", "trajectory:\n  joint_limit_margin: 9.0e-13\n", "over 3600 s"),
     ("run", "moves:\n  - {kind: travel, to: [1.6e+299, -0.02, 0.01]}\n", "too far"),

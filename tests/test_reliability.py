@@ -314,7 +314,7 @@ def test_out_of_reach_reports_the_farthest_point(tmp_path: Path, capsys: pytest.
     from fibo_qp.robot import Robot
     from fibo_qp.text.layout import LETTERS_DIR, layout, load_glyphs
 
-    (tmp_path / "far.yaml").write_text("canvas:\n  origin: [0.30, -0.065, 0.0]\n")
+    (tmp_path / "far.yaml").write_text("canvas:\n  origin: [0.30, -0.065, 0.0]\n  fit: none\n")  # no fitting
     argv = ["draw", "FI", "--config", str(tmp_path / "far.yaml"), "--out", str(tmp_path / "o")]
     assert main(argv) == 2
     line = _one_error_line(capsys.readouterr().err)

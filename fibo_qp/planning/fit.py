@@ -88,20 +88,32 @@ def _shape(strokes: list[Any], canvas: Canvas, scale: float, spacing: float) -> 
 class _Search:
     """Which sizes and origins the reach test accepts, for one drawing (module docstring)."""
 
-    def __init__(self, shape: _Shape, canvas: Canvas, reach: ReachTest, p_home: np.ndarray, radius: float) -> None:
+    def __init__(
+        self, shape: _Shape, canvas: Canvas, reach: ReachTest, p_home: np.ndarray, arm: tuple[np.ndarray, float]
+    ) -> None:
         self.shape, self.canvas, self.reach, self.p_home = shape, canvas, reach, p_home
         self.basis = np.stack([canvas.u, canvas.v])  # (2, 3)
         lo, hi = shape.down.min(axis=0), shape.down.max(axis=0)
         self.box = (lo, hi)
         centre = 0.5 * (lo + hi)
         step = 0.005 if reach.exact else 0.02
-        self.span_u = self._span(np.array([0.0, centre[1]]), 0, radius, step)
+        self.arm = arm
+        self.span_u = self._span(np.array([0.0, centre[1]]), 0, step)
         mid_u = 0.5 * sum(self.span_u)
-        self.span_v = self._span(np.array([mid_u, 0.0]), 1, radius, step)
+        self.span_v = self._span(np.array([mid_u, 0.0]), 1, step)
 
-    def _span(self, through: np.ndarray, axis: int, radius: float, step: float) -> tuple[float, float]:
-        """The reachable stretch [m] along u (axis 0) or v (1) of the plane through ``through`` [m, plane]."""
-        a = np.arange(-radius, radius + step / 2, step)
+    def _span(self, through: np.ndarray, axis: int, step: float) -> tuple[float, float]:
+        """The reachable stretch [m] along u (axis 0) or v (1) of the plane through ``through`` [m, plane]: sampled
+        where the line passes within the arm's length of its first joint."""
+        anchor, length = self.arm
+        direction = self.basis[axis]
+        base = self.canvas.origin + through @ self.basis
+        t0 = float((anchor - base) @ direction)
+        miss = float(np.linalg.norm(anchor - base - t0 * direction))
+        if miss >= length:
+            return (float(through[axis]), float(through[axis]))
+        half = math.sqrt(length * length - miss * miss)
+        a = float(through[axis]) + t0 + np.arange(-half, half + step / 2, step)
         pts = np.tile(through, (len(a), 1))
         pts[:, axis] = a
         ok = self.reach.margin(self.canvas.origin + pts @ self.basis) >= 0.0
@@ -170,8 +182,8 @@ def farthest_out(points: np.ndarray, reach: ReachTest) -> str:
     return f"the point farthest out, [{p}] m, is off by {max(0.0, -margin[k]) * 1000:.1f} mm"
 
 
-def _reach_radius(robot: Any, canvas: Canvas) -> float:
-    """An upper bound [m] on how far from the canvas origin a reachable point of the plane can be."""
+def _arm(robot: Any) -> tuple[np.ndarray, float]:
+    """The arm's first joint [m, world] and an upper bound on its reach from there [m] (its links' lengths)."""
     import mujoco
 
     model = robot.model
@@ -180,7 +192,7 @@ def _reach_radius(robot: Any, canvas: Canvas) -> float:
     ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n) for n in robot.joint_names]
     chain = [*data.xanchor[ids], data.site_xpos[robot.pen_site_id]]
     arm = sum(float(np.linalg.norm(b - a)) for a, b in itertools.pairwise(chain))
-    return arm + float(np.linalg.norm(chain[0] - canvas.origin))
+    return np.array(chain[0], dtype=float), arm
 
 
 def plan_drawing(
@@ -227,7 +239,7 @@ def plan_drawing(
     given = order_strokes(given) if order else given  # the travel between strokes as the plan will have it
     test = reach()
     spacing = 0.00025 if test.exact else 0.008  # [m]: chords of 0.25 mm stray ≤ 6 µm from arcs of ≥ 1.4 mm radius
-    search = _Search(_shape(given, canvas, scale, spacing), canvas, test, p_home, _reach_radius(robot, canvas))
+    search = _Search(_shape(given, canvas, scale, spacing), canvas, test, p_home, _arm(robot))
     n_hi = math.floor(scale / GRID + 1e-9)
     n_lo = math.ceil(canvas.min_letter_height / GRID - 1e-9)
     shifts = {n_hi: search.shift_for(n_hi * GRID)}
