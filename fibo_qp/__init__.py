@@ -16,7 +16,7 @@ __version__ = "0.1.0"
 _API = ("Drawing", "Report", "draw", "draw_svg", "run_file", "run_job")
 
 if TYPE_CHECKING:
-    from fibo_qp.api import Drawing, Report, draw, run_file, run_job
+    from fibo_qp.api import Drawing, Report, draw, draw_svg, run_file, run_job
 
 
 def __getattr__(name: str) -> Any:
@@ -27,4 +27,4 @@ def __getattr__(name: str) -> Any:
     raise AttributeError(f"module 'fibo_qp' has no attribute {name!r}")
 
 
-__all__ = ["Drawing", "Report", "__version__", "draw", "run_file", "run_job"]
+__all__ = ["Drawing", "Report", "__version__", "draw", "draw_svg", "run_file", "run_job"]

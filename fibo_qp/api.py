@@ -214,4 +214,24 @@ def run_file(
     return run_job(job, progress)
 
 
-__all__ = ["Drawing", "Report", "Trace", "draw", "run_file", "run_job"]
+def draw_svg(
+    path: str | Path,
+    *,
+    config: ConfigArg = None,
+    robot: str | None = None,
+    ik: str | None = None,
+    progress: Callable[[float], None] | None = None,
+) -> Drawing:
+    """Draw an SVG file, as ``fibo-qp draw --svg FILE`` does (docs/svg.md).
+
+    Raises:
+        FiboQPError: Bad config or robot, an SVG that is not SVG, holds nothing drawable or has zero height, or a
+            drawing out of reach (all before anything moves).
+    """
+    from fibo_qp.planning.svgjob import prepare_svg
+
+    job = prepare_svg(Path(path), _config(config), _overrides(robot, ik, None))
+    return run_job(job, progress)
+
+
+__all__ = ["Drawing", "Report", "Trace", "draw", "draw_svg", "run_file", "run_job"]

@@ -8,7 +8,7 @@ and arcs, :func:`prepare_plan` for a via-point file. The :class:`Job` that comes
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -26,7 +26,7 @@ from fibo_qp.planning.plan import build_plan
 from fibo_qp.planning.timed import timed_plan
 from fibo_qp.robot import PEN_SITE, Robot
 from fibo_qp.strokes import Stroke, Strokes
-from fibo_qp.text.layout import LETTERS_DIR, layout, load_glyphs
+from fibo_qp.text.layout import layout
 from fibo_qp.trajectory.move import Move
 
 ConfigSource = Path | Mapping[str, Any] | None
@@ -48,6 +48,8 @@ class Job:
             pen axis).
         ik_name: ``"qp"`` or ``"analytic"``.
         extra: Further entries of ``strokes.json`` and facts about the preparation (e.g. how the text was fitted).
+        report_extras: Further entries of ``report.json`` (``fit``, ``travel_length_m``: docs/fitting.md,
+            docs/fonts.md).
     """
 
     text: str
@@ -58,10 +60,13 @@ class Job:
     moves: list[Move]
     ik_name: str
     extra: dict[str, Any] = field(default_factory=dict)
+    report_extras: dict[str, Any] = field(default_factory=dict)
 
     def extend_report(self, result: Any, data: dict[str, Any]) -> None:
-        """Add to the report's mapping what this kind of job reports beyond the limit report (nothing here; a run
-        of one of the lab's via-point files adds its own: :class:`~fibo_qp.planning.labjob.LabJob`)."""
+        """Add to the report's mapping what this kind of job reports beyond the limit report (here
+        :attr:`report_extras`; a run of one of the lab's via-point files adds its own:
+        :class:`~fibo_qp.planning.labjob.LabJob`)."""
+        data.update(self.report_extras)
 
     def drawing_strokes(self) -> Strokes:
         """What is meant to be drawn, as ``strokes.json`` holds it."""
@@ -99,19 +104,64 @@ def prepare(
     config_path: ConfigSource = None,
     letters_dirs: list[Path] | None = None,
     overrides: dict[str, Any] | None = None,
+    font: str | None = None,
 ) -> Job:
-    """Load, lay out, plan, preflight and time a drawing.
+    """Load, lay out, order, plan, preflight and time a drawing, fitted to the reach (docs/fitting.md).
+
+    Args:
+        font: The font (``--font``, docs/fonts.md); None: the config's ``text.font``.
 
     Raises:
-        FiboQPError: Bad config, letters or robot, or a point of the plan out of reach (exit 2 on the command line).
+        FiboQPError: Bad config, letters, font or robot, or a point of the plan out of reach (exit 2 on the command
+            line).
     """
+    from fibo_qp.text.fonts import load_font
+
     config, robot, canvas = setup(config_path, overrides)
-    glyphs = load_glyphs([LETTERS_DIR, *(letters_dirs or [])])
-    strokes = layout(text, glyphs, canvas)
+    font = font or config["text"]["font"]
+    glyphs = load_font(font, letters_dirs or [])
+
+    def make(c: Canvas, height: float) -> list[Stroke]:
+        return layout(text, glyphs, c.replace(letter_height=height), font)
+
+    job, height = planned_job(text, config, robot, canvas, make, canvas.letter_height)
+    job.canvas = job.canvas.replace(letter_height=height)
+    if "fit" in job.report_extras:
+        fit = job.report_extras["fit"]
+        job.report_extras["fit"] = {"letter_height": fit["scale"], "origin": fit["origin"], "reason": fit["reason"]}
+    return job
+
+
+def planned_job(
+    text: str,
+    config: dict[str, Any],
+    robot: Robot,
+    canvas: Canvas,
+    make: Callable[[Canvas, float], list[Stroke]],
+    scale: float,
+) -> tuple[Job, float]:
+    """The job of a drawing laid out by ``make`` at size ``scale`` [m], ordered, planned and fitted to the reach
+    (:func:`fibo_qp.planning.fit.plan_drawing`); and the size used [m]."""
+    from fibo_qp.planning.fit import plan_drawing
+    from fibo_qp.planning.reachtest import reach_test
+    from fibo_qp.planning.timed import planner
+
     p_home = ForwardKinematics(robot).position(robot.q_home)
-    moves = build_plan(strokes, canvas.normal, canvas.lift, p_home)
-    timed = timed_plan(moves, config, robot, canvas)
-    return Job(text, config, robot, canvas, strokes, timed, config["ik"]["backend"])
+    planned = plan_drawing(
+        make,
+        scale,
+        canvas,
+        robot,
+        lambda moves, c: timed_plan(moves, config, robot, c),
+        lambda: reach_test(config, robot, canvas, planner(config, robot, canvas).q_start),
+        p_home,
+        order=config["text"]["stroke_order"] == "shortest",
+    )
+    job = Job(text, config, robot, planned.canvas, planned.strokes, planned.moves, config["ik"]["backend"])
+    job.report_extras["travel_length_m"] = planned.travel
+    if planned.fit is not None:
+        job.report_extras["fit"] = planned.fit
+    return job, planned.scale
 
 
 def prepare_segments(

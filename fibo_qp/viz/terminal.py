@@ -121,3 +121,11 @@ def _lengthened(move: dict[str, Any]) -> str:
     what = f"letter '{move['letter']}' stroke {move['stroke']} " if move.get("letter") else ""
     asked, taken = move["requested_s"], move["duration_s"]
     return f"move {move['move']} ({what}{move['kind']}) {asked:.3f} s asked, {taken:.3f} s taken"
+
+
+def fit_line(fit: dict[str, Any]) -> str:
+    """The terminal line that says what fitting changed (``report.json``'s ``fit``)."""
+    size = f"svg height {fit['svg_height'] * 1000:.1f} mm" if "svg_height" in fit else None
+    size = size or f"letter height {fit['letter_height'] * 1000:.1f} mm"
+    origin = ", ".join(f"{x:.4f}" for x in fit["origin"])
+    return f"fit: out of reach as configured; drawn with {size}, canvas.origin [{origin}] m ({fit['reason']})"
