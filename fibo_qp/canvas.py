@@ -27,6 +27,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from fibo_qp.errors import ConfigError
+from fibo_qp.values import format_value as _fmt
+from fibo_qp.values import is_real
 
 UNIT_TOLERANCE = 1e-6  # allowed | |u| − 1 | and |u·normal| (docs/canvas.md: u is a unit vector in the plane)
 
@@ -44,28 +46,6 @@ KEYS: dict[str, str] = {
 OPTIONAL: dict[str, Any] = {"line_spacing": 1.6, "fit": "shrink", "min_letter_height": 0.005}
 """Keys that a canvas section may leave out (a ``strokes.json`` written before they existed), with their defaults."""
 FITS = ("shrink", "none")
-
-
-def format_value(value: Any) -> str:
-    """A value as it would be written in YAML, numbers in short form (for error messages)."""
-    if isinstance(value, np.ndarray):
-        value = value.tolist()
-    if isinstance(value, (list, tuple)):
-        return "[" + ", ".join(_fmt(x) for x in value) + "]"
-    if isinstance(value, float):
-        return f"{value:.6g}"
-    if isinstance(value, str):
-        return repr(value)
-    if isinstance(value, dict):
-        return "{" + ", ".join(f"{k}: {_fmt(v)}" for k, v in value.items()) + "}"
-    return str(value)
-
-
-_fmt = format_value
-
-
-def _is_real(x: Any) -> bool:
-    return isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, (bool, np.bool_))
 
 
 def _unit(x: np.ndarray) -> np.ndarray:
@@ -179,7 +159,7 @@ class Canvas:
         object.__setattr__(self, "min_letter_height", min_letter_height)
 
     def _vector(self, key: str, value: Any) -> np.ndarray:
-        ok = (isinstance(value, (list, tuple)) and len(value) == 3 and all(_is_real(x) for x in value)) or (
+        ok = (isinstance(value, (list, tuple)) and len(value) == 3 and all(is_real(x) for x in value)) or (
             isinstance(value, np.ndarray) and value.shape == (3,) and value.dtype.kind in "iuf"
         )
         if not ok:
@@ -194,7 +174,7 @@ class Canvas:
         return arr
 
     def _scalar(self, key: str, value: Any) -> float:
-        if not _is_real(value):
+        if not is_real(value):
             raise ConfigError(f"{self.source}: canvas.{key} = {_fmt(value)}: expected a number: give {KEYS[key]}")
         x = float(value)
         if not math.isfinite(x):
