@@ -25,11 +25,11 @@ DEFAULTS_PATH = Path(__file__).resolve().parent / "defaults.yaml"
 
 
 # --- loading and merging ----------------------------------------------------------------------------------------
-def read_yaml(path: Path) -> dict[str, Any]:
-    """Read a YAML mapping from ``path`` (an empty file is an empty mapping).
+def read_yaml_document(path: Path) -> Any:
+    """The parsed YAML of ``path``, whatever its top level (None for an empty file).
 
     Raises:
-        ConfigError: The file cannot be read, is not YAML, or its top level is not a mapping.
+        ConfigError: The file cannot be read or is not YAML (one line naming the file, and where in it).
     """
     try:
         text = Path(path).read_text(encoding="utf-8")
@@ -38,12 +38,21 @@ def read_yaml(path: Path) -> dict[str, Any]:
     except UnicodeDecodeError:
         raise ConfigError(f"{path}: not UTF-8 text; save it as UTF-8") from None
     try:
-        data = load_yaml_text(text)
+        return load_yaml_text(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
         problem = getattr(exc, "problem", None) or "invalid YAML"
         raise ConfigError(f"{path}: malformed YAML{where}: {problem}") from None
+
+
+def read_yaml(path: Path) -> dict[str, Any]:
+    """Read a YAML mapping from ``path`` (an empty file is an empty mapping).
+
+    Raises:
+        ConfigError: The file cannot be read, is not YAML, or its top level is not a mapping.
+    """
+    data = read_yaml_document(path)
     if data is None:
         return {}
     if not isinstance(data, dict):

@@ -25,7 +25,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from fibo_qp.canvas import Canvas
 from fibo_qp.errors import ConfigError
@@ -64,18 +63,9 @@ def load_document(path: Path) -> Any:
     Raises:
         ConfigError: The file cannot be read or is not YAML (one line naming the file).
     """
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ConfigError(f"{path}: cannot read it ({exc.strerror})") from None
-    except UnicodeDecodeError:
-        raise ConfigError(f"{path}: not UTF-8 text; save it as UTF-8") from None
-    try:
-        return yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        raise ConfigError(f"{path}: malformed YAML{where}: {getattr(exc, 'problem', None) or 'invalid YAML'}") from None
+    from fibo_qp.config import read_yaml_document
+
+    return read_yaml_document(path)
 
 
 def is_lab_document(doc: Any) -> bool:
