@@ -38,6 +38,10 @@ trajectory:
   pen_jerk: 30.0           # pen jerk limit [m/s³]
   joint_limit_margin: 0.9  # fraction of each joint's velocity and acceleration limit that timing may use
   samples_per_segment: 32  # samples of a segment's joint-space image used to time it
+  hops: blended            # blended: raise, travel and lower as one smooth move (within `lift` of the stroke ends the
+                           # pen may be lower than `lift`); straight: three straight moves, stopping above the paper
+  corner_tolerance: 0.00005  # [m] a stroke's corner may be rounded by a tangent arc this close to it (0: never)
+  corner_max_angle: 60.0   # [deg] corners turning by more than this are not rounded: the pen stops there
 
 scheduler:
   proximity: task          # task | joint: where the proximity detector measures

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from fibo_qp.analysis.clearance import INK_DISTANCE
 from fibo_qp.canvas import Canvas
 from fibo_qp.record.trace import Trace
 
-INK_DISTANCE = 0.001  # the pen leaves ink within this distance of the plane [m]
+__all__ = ["INK_DISTANCE", "ink_mask", "runs"]
 
 
 def ink_mask(trace: Trace, canvas: Canvas) -> np.ndarray:

@@ -5,8 +5,14 @@ Definitions (all from ``trace.csv`` and ``strokes.json``, so that anyone can rec
 - **path error** [mm]: at each pen-down tick (state ``DRAW``), the in-plane distance from the measured pen tip to
   the intended stroke (the polyline through its points, ≤ 1 mm apart) of that letter and stroke index;
 - **off-plane** [mm]: at each pen-down tick, |n·(p − origin)|, the distance of the pen tip from the plane;
-- **travel clearance** [mm]: the least height of the pen above the plane over the ticks that are neither drawing
-  nor lowering/raising (``TRAVEL``, ``HOME``, ``IDLE``, ``DONE``): the contract asks for at least ``lift``;
+- **travel clearance** [mm]: the least height of the pen above the plane over the ticks off the strokes (every
+  state but ``DRAW``) that are farther than ``lift``, in the plane, from both the end of the stroke last drawn and
+  the start of the stroke drawn next (:mod:`fibo_qp.analysis.clearance`): the rule asks for at least ``lift``
+  there; nearer those two points the pen may be lower, but a tick within 1 mm of the plane farther than the path
+  error budget from them is **stray ink** (a violation). The two points are the ends of the intended strokes
+  (``strokes.json``) nearest to the pen where its ``DRAW`` ticks end and begin, so that a stroke drawn in either
+  direction is judged alike;
+- **off paper** [s]: the time not drawing (travel, lifts and the proximity waits): ``duration_s − pen_down_s``;
 - per joint: the peak measured |q̇| against the velocity limit, and the share of ticks at the limit (the command
   within 0.1 % of it).
 
@@ -22,6 +28,9 @@ from typing import Any
 
 import numpy as np
 
+from fibo_qp.analysis.clearance import clearance_deficit
+from fibo_qp.analysis.ink import runs
+from fibo_qp.canvas import Canvas
 from fibo_qp.record.trace import Trace
 from fibo_qp.strokes import Strokes
 
@@ -81,6 +90,68 @@ def path_errors(trace: Trace, strokes: Strokes) -> np.ndarray:
     return err
 
 
+def _stroke_ends(trace: Trace, strokes: Strokes) -> list[tuple[int, int, np.ndarray, np.ndarray]]:
+    """Per run of ``DRAW`` ticks: its [start, stop) ticks and the intended stroke's ends where it begins and ends."""
+    canvas = strokes.canvas
+    out = []
+    for a, b in runs(trace.state == "DRAW"):
+        match = [s for s in strokes.strokes if s.letter == trace.letter[a] and s.stroke == trace.stroke[a]]
+        ends = np.array([match[0].points[0], match[0].points[-1]]) if match else trace.p[[a, b - 1]]
+        plane = canvas.to_plane(ends)
+
+        def nearest(k: int, ends: np.ndarray = ends, plane: np.ndarray = plane) -> np.ndarray:
+            d = np.linalg.norm(plane - canvas.to_plane(trace.p[k : k + 1]), axis=1)
+            return ends[int(np.argmin(d))]
+
+        out.append((a, b, nearest(a), nearest(b - 1)))
+    return out
+
+
+def clearance_check(trace: Trace, strokes: Strokes, ink_radius: float) -> tuple[float, np.ndarray, np.ndarray]:
+    """The clearance rule on every tick off the strokes (module docstring).
+
+    Args:
+        trace: The run's trace.
+        strokes: The intended strokes and the canvas.
+        ink_radius: In-plane distance [m] from a stroke end within which ink counts as on the stroke.
+
+    Returns:
+        The least height [m] where the rule asks for ``lift`` (inf when nowhere), the deficit below ``lift`` at
+        each tick [m] (0 where the rule holds or while drawing), and the stray-ink mask, shape (T,).
+    """
+    canvas = strokes.canvas
+    n = len(trace.t)
+    height = np.asarray(canvas.distance(trace.p), dtype=float)
+    deficit, stray = np.zeros(n), np.zeros(n, dtype=bool)
+    least = np.inf
+    draws = _stroke_ends(trace, strokes)
+    gaps = []  # (start, stop, anchors) of every stretch off the strokes
+    prev_end: np.ndarray | None = None
+    cursor = 0
+    for a, b, start, end in draws:
+        gaps.append((cursor, a, [x for x in (prev_end, start) if x is not None]))
+        cursor, prev_end = b, end
+    gaps.append((cursor, n, [prev_end] if prev_end is not None else []))
+    for a, b, anchors in gaps:
+        if b <= a:
+            continue
+        d, s = clearance_deficit(trace.p[a:b], canvas.normal, anchors, canvas.lift, ink_radius, height[a:b])
+        deficit[a:b], stray[a:b] = d, s
+        far = _far(trace.p[a:b], canvas, anchors)
+        if np.any(far):
+            least = min(least, float(height[a:b][far].min()))
+    return least, deficit, stray
+
+
+def _far(points: np.ndarray, canvas: Canvas, anchors: list[np.ndarray]) -> np.ndarray:
+    """Points farther than ``lift`` in the plane from every anchor."""
+    if not anchors:
+        return np.ones(len(points), dtype=bool)
+    flat = canvas.to_plane(points)
+    d = np.min([np.linalg.norm(flat - canvas.to_plane(np.atleast_2d(a)), axis=1) for a in anchors], axis=0)
+    return d > canvas.lift
+
+
 def limit_figures(
     *,
     text: str,
@@ -106,8 +177,7 @@ def limit_figures(
     down = trace.state == "DRAW"
     height = np.asarray(canvas.distance(trace.p))  # (T,) [m]
     off = np.abs(height[down])
-    travel = np.isin(trace.state, TRAVEL_STATES)
-    clearance = float(height[travel].min()) if np.any(travel) else float("inf")
+    clearance, _deficit, stray = clearance_check(trace, strokes, limits.max_path_error_mm * 1e-3)
     at_limit = np.abs(trace.dq_cmd) >= velocity_limit * (1 - AT_LIMIT)
     joints: dict[str, Any] = {}
     violations: list[str] = []
@@ -140,7 +210,13 @@ def limit_figures(
     if clearance * 1e3 < canvas.lift * 1e3 - limits.clearance_tolerance_mm:
         violations.append(
             f"travel clearance {clearance * 1e3:.2f} mm is below lift {canvas.lift * 1e3:.2f} mm "
-            f"(tolerance {limits.clearance_tolerance_mm:g} mm)"
+            f"(tolerance {limits.clearance_tolerance_mm:g} mm) farther than lift from the stroke ends"
+        )
+    if np.any(stray):
+        k = int(np.flatnonzero(stray)[0])
+        violations.append(
+            f"stray ink: the pen is within 1 mm of the plane off the strokes on {int(stray.sum())} ticks "
+            f"(first at t = {trace.t[k]:.3f} s)"
         )
     if final_state != "DONE":
         violations.append(f"the drawing did not finish: {final_state}: {fault_reason}")
@@ -161,6 +237,7 @@ def limit_figures(
         "duration_s": duration,
         "pen_down_s": float(pen_down_s),
         "travel_s": float(duration - pen_down_s),
+        "off_paper_s": float(duration - pen_down_s),
         "stroke_time_s": strokes_time,
         "max_path_error_mm": max_err,
         "rms_path_error_mm": rms_err,

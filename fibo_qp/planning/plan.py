@@ -15,8 +15,10 @@ the pen has left it (:class:`~fibo_qp.scheduling.proximity.ProximityDetector`).
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -25,48 +27,23 @@ from fibo_qp.kinematics.analytic import AnalyticKinematics
 from fibo_qp.messages import TaskState
 from fibo_qp.paths.chain import TANGENT_TOLERANCE, as_path, smooth_runs
 from fibo_qp.paths.segments import Line
+from fibo_qp.planning.blended import blended_plan
+from fibo_qp.planning.spec import KINDS, MoveSpec
 from fibo_qp.robot import Robot
 from fibo_qp.timing.linear import JointPathSamples, TimingSettings, path_grid, sample_joint_path, time_samples
 from fibo_qp.trajectory.moves import LinearMove, PathLike, TrajectoryError
 
-KINDS = ("travel", "lower", "draw", "raise", "home")
-"""Clearance [m] a draw move keeps from its own end point until it gets there: well above the proximity tolerance
-ε (0.1 mm) plus the path error budget (0.3 mm)."""
+__all__ = ["KINDS", "MoveSpec", "TimedMove", "analytic_sampler", "build_plan", "plan_options", "time_plan"]
 
 
-@dataclass
-class MoveSpec:
-    """One move between two via points, in linear mode: its geometry, before it is timed (then a :class:`TimedMove`).
-
-    Attributes:
-        kind: ``"travel"``, ``"lower"``, ``"draw"``, ``"raise"`` or ``"home"``.
-        segment: The pen's path [m, world]: a :class:`~fibo_qp.paths.Line`, an :class:`~fibo_qp.paths.Arc`, or a
-            :class:`~fibo_qp.paths.chain.PathChain` of tangent-continuous segments (one smooth run of a stroke).
-        letter: The character drawn or approached ("" for the way home).
-        stroke: The stroke index within the letter (-1 for the way home).
-        requested_duration: A duration asked for [s] (None: as fast as the limits allow).
-    """
-
-    kind: str
-    segment: PathLike
-    letter: str = ""
-    stroke: int = -1
-    requested_duration: float | None = None
-
-    @property
-    def pen_down(self) -> bool:
-        """True while a stroke is drawn."""
-        return self.kind == "draw"
-
-    @property
-    def start(self) -> np.ndarray:
-        """First via point p_i [m, world]."""
-        return self.segment.point(0.0)
-
-    @property
-    def end(self) -> np.ndarray:
-        """Last via point p_f [m, world]."""
-        return self.segment.point(1.0)
+def plan_options(config: dict[str, Any]) -> dict[str, Any]:
+    """The keyword arguments of :func:`build_plan` that the config's ``trajectory`` section sets."""
+    section = config["trajectory"]
+    return {
+        "blend_hops": section["hops"] == "blended",
+        "corner_tolerance": float(section["corner_tolerance"]),
+        "corner_max_angle": math.radians(float(section["corner_max_angle"])),
+    }
 
 
 def build_plan(
@@ -76,6 +53,9 @@ def build_plan(
     p_home: np.ndarray,
     *,
     tangent_tolerance: float = TANGENT_TOLERANCE,
+    blend_hops: bool = False,
+    corner_tolerance: float = 0.0,
+    corner_max_angle: float = 0.0,
 ) -> list[MoveSpec]:
     """The moves that draw ``strokes`` (laid out on the canvas, see :func:`fibo_qp.text.layout.layout`).
 
@@ -85,7 +65,13 @@ def build_plan(
         lift: Pen retreat from the plane between strokes [m].
         p_home: Pen position at home [m, world]; the plan starts and ends there.
         tangent_tolerance: Largest tangent angle [rad] at a join drawn without a stop.
+        blend_hops: Join raise, travel and lower into one blended move (:mod:`fibo_qp.planning.hops`) wherever a
+            candidate keeps the clearance rule; otherwise three straight moves.
+        corner_tolerance: Round a stroke's corners by tangent arcs within this distance [m] of them (0: never).
+        corner_max_angle: Only corners turning by at most this angle [rad] are rounded.
     """
+    if blend_hops:
+        return blended_plan(strokes, normal, lift, p_home, tangent_tolerance)
     up = lift * np.asarray(normal, dtype=float)
     moves: list[MoveSpec] = []
     here = np.asarray(p_home, dtype=float)
@@ -223,32 +209,52 @@ def time_plan(
     q_seed = robot.q_home if q_start is None else np.asarray(q_start, dtype=float)
     for move in moves:
         move_settings = fast if move.kind in ("travel", "home") else settings
-        try:
-            samples = sampler(move.segment, path_grid(move.segment, move_settings), q_seed)
-        except ReachabilityError as exc:
-            raise ReachabilityError(
-                f"{_describe(move)} is out of reach: {exc}; move the canvas closer (canvas.origin) or make the "
-                "letters smaller (canvas.letter_height)",
-                exc.distance,
-                exc.reach,
-            ) from None
-        except TrajectoryError as exc:
-            raise ReachabilityError(f"{_describe(move)}: {exc}") from None
-        q = samples.q
-        below = robot.q_lower - q
-        above = q - robot.q_upper
-        worst = np.maximum(below, above)
-        if np.any(worst > 0):
-            k, j = np.unravel_index(int(np.argmax(worst)), worst.shape)
-            p = ", ".join(f"{x:.4f}" for x in move.segment.point(float(samples.s[k])))
-            raise ReachabilityError(
-                f"{_describe(move)} at [{p}] m needs {robot.joint_names[j]} = {q[k, j]:.3f} rad, outside its range "
-                f"[{robot.q_lower[j]:.3f}, {robot.q_upper[j]:.3f}] rad by {worst[k, j]:.3f} rad"
-            )
-        try:
-            motion = time_samples(move.segment, samples, robot.limits, move_settings, move.requested_duration)
-        except FiboQPError as exc:
-            raise ReachabilityError(f"{_describe(move)}: cannot be timed: {exc}") from None
-        timed.append(TimedMove(move, motion, q[0], q[-1]))
+        best: tuple[MoveSpec, LinearMove, np.ndarray] | None = None
+        error: ReachabilityError | None = None
+        for path in (move.segment, *move.alternatives):
+            option = dataclasses.replace(move, segment=path, alternatives=())
+            try:
+                motion, q = _time_move(option, sampler, robot, move_settings, q_seed)
+            except ReachabilityError as exc:
+                error = error or exc
+                continue
+            if best is None or motion.duration < best[1].duration:
+                best = (option, motion, q)
+        if best is None:
+            assert error is not None
+            raise error
+        option, motion, q = best
+        timed.append(TimedMove(option, motion, q[0], q[-1]))
         q_seed = q[-1]
     return timed
+
+
+def _time_move(
+    move: MoveSpec, sampler: Sampler, robot: Robot, move_settings: TimingSettings, q_seed: np.ndarray
+) -> tuple[LinearMove, np.ndarray]:
+    """Map one move's path to joint space, check it within the ranges, and time it (see :func:`time_plan`)."""
+    try:
+        samples = sampler(move.segment, path_grid(move.segment, move_settings), q_seed)
+    except ReachabilityError as exc:
+        raise ReachabilityError(
+            f"{_describe(move)} is out of reach: {exc}; move the canvas closer (canvas.origin) or make the "
+            "letters smaller (canvas.letter_height)",
+            exc.distance,
+            exc.reach,
+        ) from None
+    except TrajectoryError as exc:
+        raise ReachabilityError(f"{_describe(move)}: {exc}") from None
+    q = samples.q
+    worst = np.maximum(robot.q_lower - q, q - robot.q_upper)
+    if np.any(worst > 0):
+        k, j = np.unravel_index(int(np.argmax(worst)), worst.shape)
+        p = ", ".join(f"{x:.4f}" for x in move.segment.point(float(samples.s[k])))
+        raise ReachabilityError(
+            f"{_describe(move)} at [{p}] m needs {robot.joint_names[j]} = {q[k, j]:.3f} rad, outside its range "
+            f"[{robot.q_lower[j]:.3f}, {robot.q_upper[j]:.3f}] rad by {worst[k, j]:.3f} rad"
+        )
+    try:
+        motion = time_samples(move.segment, samples, robot.limits, move_settings, move.requested_duration)
+    except FiboQPError as exc:
+        raise ReachabilityError(f"{_describe(move)}: cannot be timed: {exc}") from None
+    return motion, q

@@ -22,7 +22,7 @@ from fibo_qp.control.tracker import per_joint
 from fibo_qp.errors import ConfigError
 from fibo_qp.kinematics.forward import ForwardKinematics
 from fibo_qp.paths.segments import Segment
-from fibo_qp.planning.plan import build_plan
+from fibo_qp.planning.plan import build_plan, plan_options
 from fibo_qp.planning.timed import timed_plan
 from fibo_qp.robot import PEN_SITE, Robot
 from fibo_qp.strokes import Stroke, Strokes
@@ -103,7 +103,7 @@ def prepare(
     glyphs = load_glyphs([LETTERS_DIR, *(letters_dirs or [])])
     strokes = layout(text, glyphs, canvas)
     p_home = ForwardKinematics(robot).position(robot.q_home)
-    moves = build_plan(strokes, canvas.normal, canvas.lift, p_home)
+    moves = build_plan(strokes, canvas.normal, canvas.lift, p_home, **plan_options(config))
     timed = timed_plan(moves, config, robot, canvas)
     return Job(text, config, robot, canvas, strokes, timed, config["ik"]["backend"])
 
@@ -134,7 +134,7 @@ def prepare_segments(
         if off > 1e-9:
             raise ConfigError(f"stroke {ws.stroke} is {off * 1e3:.3f} mm off the canvas plane; strokes lie on it")
     p_home = ForwardKinematics(robot).position(robot.q_home)
-    moves = build_plan(world, canvas.normal, canvas.lift, p_home)
+    moves = build_plan(world, canvas.normal, canvas.lift, p_home, **plan_options(config))
     timed = timed_plan(moves, config, robot, canvas)
     return Job(text, config, robot, canvas, world, timed, config["ik"]["backend"])
 
