@@ -84,7 +84,7 @@ def piece_bounds(
             qs.append(kin.ipk(seg.point(k / n)))
         base += seg.length
     ss_a, qs_a = np.array(ss), np.array(qs)
-    grid = np.linspace(0.0, base, max(50, int(np.ceil(base / SPACING))) + 1)
+    grid = np.linspace(0.0, ss_a[-1], max(50, int(np.ceil(base / SPACING))) + 1)  # the spline's own end
     aug = np.column_stack([qs_a, ss_a])  # σ as a fourth coordinate: its rate is the pen speed
     return {
         "length_m": base,
@@ -94,7 +94,9 @@ def piece_bounds(
     }
 
 
-def run(text: str = "FIBO", overrides: dict[str, Any] | None = None) -> dict[str, Any]:
+def run(
+    text: str = "FIBO", overrides: dict[str, Any] | None = None, letters_dirs: list[Any] | None = None
+) -> dict[str, Any]:
     """Bounds and our planned times, per letter and in total (see the module docstring).
 
     Args:
@@ -114,7 +116,7 @@ def run(text: str = "FIBO", overrides: dict[str, Any] | None = None) -> dict[str
         return {"skipped": MISSING}
     logging.getLogger("toppra").setLevel(logging.ERROR)
     w0 = time.perf_counter()
-    job = prepare(text, overrides=overrides)
+    job = prepare(text, letters_dirs=letters_dirs, overrides=overrides)
     plan_s = time.perf_counter() - w0
     settings = TimingSettings.from_mapping(job.config["trajectory"])
     margin = settings.joint_limit_margin

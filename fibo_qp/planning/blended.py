@@ -8,10 +8,21 @@ from __future__ import annotations
 import numpy as np
 
 from fibo_qp.paths.chain import as_path, smooth_runs
+from fibo_qp.paths.corners import round_corners
 from fibo_qp.paths.segments import Line
 from fibo_qp.planning.hops import home_candidates, hop_candidates
 from fibo_qp.planning.spec import MoveSpec
+from fibo_qp.strokes import Stroke
 from fibo_qp.trajectory.moves import PathLike
+
+
+def draw_moves(
+    ws: Stroke, tangent_tolerance: float, corner_tolerance: float, corner_max_angle: float
+) -> list[MoveSpec]:
+    """One stroke's draw moves: one per smooth run, its gentle corners rounded first (:mod:`fibo_qp.paths.corners`)."""
+    letter, stroke, segments = ws.letter, ws.stroke, ws.segments
+    rounded = round_corners(segments, corner_tolerance, corner_max_angle, tangent_tolerance)
+    return [MoveSpec("draw", as_path(run), letter, stroke) for run in smooth_runs(rounded, tangent_tolerance)]
 
 
 def _hop(kind: str, paths: list[PathLike], letter: str = "", stroke: int = -1) -> MoveSpec:
@@ -19,7 +30,13 @@ def _hop(kind: str, paths: list[PathLike], letter: str = "", stroke: int = -1) -
 
 
 def blended_plan(
-    strokes: list, normal: np.ndarray, lift: float, p_home: np.ndarray, tangent_tolerance: float
+    strokes: list,
+    normal: np.ndarray,
+    lift: float,
+    p_home: np.ndarray,
+    tangent_tolerance: float,
+    corner_tolerance: float = 0.0,
+    corner_max_angle: float = 0.0,
 ) -> list[MoveSpec]:
     """:func:`build_plan` with blended hops; a hop without a candidate that keeps the rule stays three moves."""
     n = np.asarray(normal, dtype=float)
@@ -42,9 +59,7 @@ def blended_plan(
             if np.linalg.norm(first + up - here) > 1e-9:
                 moves.append(MoveSpec("travel", Line(here, first + up), ws.letter, ws.stroke))
             moves.append(MoveSpec("lower", Line(first + up, first), ws.letter, ws.stroke))
-        moves.extend(
-            MoveSpec("draw", as_path(run), ws.letter, ws.stroke) for run in smooth_runs(ws.segments, tangent_tolerance)
-        )
+        moves.extend(draw_moves(ws, tangent_tolerance, corner_tolerance, corner_max_angle))
         last = ws.segments[-1].point(1.0)
     if last is not None:
         paths = home_candidates(home, last, n, lift, arrive=False)

@@ -25,9 +25,9 @@ import numpy as np
 from fibo_qp.errors import FiboQPError, ReachabilityError
 from fibo_qp.kinematics.analytic import AnalyticKinematics
 from fibo_qp.messages import TaskState
-from fibo_qp.paths.chain import TANGENT_TOLERANCE, as_path, smooth_runs
+from fibo_qp.paths.chain import TANGENT_TOLERANCE
 from fibo_qp.paths.segments import Line
-from fibo_qp.planning.blended import blended_plan
+from fibo_qp.planning.blended import blended_plan, draw_moves
 from fibo_qp.planning.spec import KINDS, MoveSpec
 from fibo_qp.robot import Robot
 from fibo_qp.timing.linear import JointPathSamples, TimingSettings, path_grid, sample_joint_path, time_samples
@@ -71,7 +71,7 @@ def build_plan(
         corner_max_angle: Only corners turning by at most this angle [rad] are rounded.
     """
     if blend_hops:
-        return blended_plan(strokes, normal, lift, p_home, tangent_tolerance)
+        return blended_plan(strokes, normal, lift, p_home, tangent_tolerance, corner_tolerance, corner_max_angle)
     up = lift * np.asarray(normal, dtype=float)
     moves: list[MoveSpec] = []
     here = np.asarray(p_home, dtype=float)
@@ -82,9 +82,7 @@ def build_plan(
         if np.linalg.norm(above - here) > 1e-9:
             moves.append(MoveSpec("travel", Line(here, above), ws.letter, ws.stroke))
         moves.append(MoveSpec("lower", Line(above, first), ws.letter, ws.stroke))
-        moves.extend(
-            MoveSpec("draw", as_path(run), ws.letter, ws.stroke) for run in smooth_runs(ws.segments, tangent_tolerance)
-        )
+        moves.extend(draw_moves(ws, tangent_tolerance, corner_tolerance, corner_max_angle))
         here = last + up
         moves.append(MoveSpec("raise", Line(last, here), ws.letter, ws.stroke))
     if np.linalg.norm(here - p_home) > 1e-9:
