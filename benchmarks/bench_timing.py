@@ -209,5 +209,87 @@ def markdown(res: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def job_ratios(texts: list[str], polyline: bool = True) -> dict[str, Any]:
+    """The whole job's simulated time against the pen-down TOPP-RA bound, per text and per letter.
+
+    Each text is drawn (closed loop, as ``fibo-qp draw``) with the default config: blended hops, cornering within
+    ``trajectory.corner_tolerance``. With ``polyline``, the polyline glyphs of ``polyline_letters.py`` (curves as
+    12-30° polylines, like a Hershey font's) are drawn too. Per letter: the time from the start of its first move
+    (the hop to it) to the end of its last draw, against the bound of its pen-down pieces.
+
+    Returns:
+        ``{"skipped": reason}`` without toppra; else ``{text: {"duration_s", "pen_down_s", "off_paper_s",
+        "bound_s", "ratio", "max_path_error_mm", "min_travel_clearance_mm", "ok", "letters": {letter: {"time_s",
+        "bound_s", "ratio"}}}}``.
+    """
+    try:
+        import toppra  # noqa: F401
+    except ImportError:
+        return {"skipped": MISSING}
+    import tempfile
+    from pathlib import Path
+
+    from polyline_letters import write_letters
+
+    from fibo_qp.analysis.report import build_report
+    from fibo_qp.sim.runner import simulate
+
+    out: dict[str, Any] = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        jobs = [(t, None) for t in texts]
+        if polyline:
+            folder = Path(tmp) / "letters"
+            jobs.append((write_letters(folder), [folder]))
+        for text, letters in jobs:
+            bound = run(text, letters_dirs=letters)
+            job = prepare(text, letters_dirs=letters)
+            result = simulate(job)
+            report = build_report(job, result)
+            per: dict[str, float] = {}
+            for _, _kind, letter, _stroke, t0, t1 in result.move_times:
+                if letter:
+                    per[letter] = per.get(letter, 0.0) + (t1 - t0)
+            key = f"{text} (polyline glyphs)" if letters else text
+            out[key] = {
+                "duration_s": report.duration_s,
+                "pen_down_s": report.pen_down_s,
+                "off_paper_s": report.off_paper_s,
+                "bound_s": bound["total"]["bound_s"],
+                "ratio": report.duration_s / bound["total"]["bound_s"],
+                "max_path_error_mm": report.max_path_error_mm,
+                "min_travel_clearance_mm": report.min_travel_clearance_mm,
+                "ok": report.ok,
+                "letters": {
+                    k: {"time_s": per.get(k, 0.0), "bound_s": r["bound_s"], "ratio": per.get(k, 0.0) / r["bound_s"]}
+                    for k, r in bound["letters"].items()
+                },
+            }
+    return out
+
+
+def job_markdown(res: dict[str, Any]) -> str:
+    """The figures of :func:`job_ratios` as a Markdown table."""
+    if "skipped" in res:
+        return res["skipped"]
+    lines = [
+        "Whole job (simulated) against the pen-down TOPP-RA bound (full joint limits, rest at the glyphs' corners):",
+        "",
+        "| text | job [s] | pen down [s] | off paper [s] | bound [s] | job / bound "
+        "| per letter (hop + strokes) / bound | path error [mm] | clearance [mm] | ok |",
+        "|---|---:|---:|---:|---:|---:|---|---:|---:|---|",
+    ]
+    for text, r in res.items():
+        per = ", ".join(f"{k} {v['ratio']:.2f}" for k, v in r["letters"].items())
+        lines.append(
+            f"| {text} | {r['duration_s']:.2f} | {r['pen_down_s']:.2f} | {r['off_paper_s']:.2f} | {r['bound_s']:.2f} "
+            f"| **{r['ratio']:.2f}** | {per} | {r['max_path_error_mm']:.3f} | {r['min_travel_clearance_mm']:.2f} "
+            f"| {'yes' if r['ok'] else 'no'} |"
+        )
+    return "\n".join(lines)
+
+
 if __name__ == "__main__":
-    print(markdown(run(sys.argv[1] if len(sys.argv) > 1 else "FIBO")))
+    text = sys.argv[1] if len(sys.argv) > 1 else "FIBO"
+    print(markdown(run(text)))
+    print()
+    print(job_markdown(job_ratios([text])))

@@ -150,6 +150,8 @@ def run_bench(budget: str = "full") -> dict[str, Any]:
     result["real_time_factor"] = {k: loop["drawing"][k]["real_time_factor"] for k in ("qp", "analytic")}
     _log(f"pen-down time against TOPP-RA, {b.text!r} (needs the optional toppra) ...")
     result["timing_vs_toppra"] = load_benchmark("bench_timing").run(b.text)
+    _log(f"whole job against the pen-down TOPP-RA bound, {b.text!r} and polyline glyphs (needs toppra) ...")
+    result["job_vs_toppra"] = load_benchmark("bench_timing").job_ratios([b.text], polyline=budget == "full")
     result["goals"] = goals(result)
     result["elapsed_s"] = time.perf_counter() - t_start
     return result
@@ -213,6 +215,7 @@ def markdown_table(result: dict[str, Any]) -> str:
         load_benchmark("bench_accuracy").table(result["accuracy"]),
         "Behaviour at the limits (open loop):\n\n" + load_benchmark("bench_limits").table(result["limits"]),
         load_benchmark("bench_timing").markdown(result["timing_vs_toppra"]),
+        load_benchmark("bench_timing").job_markdown(result.get("job_vs_toppra", {})),
         "\n".join(["| goal | target | measured | met |", "|---|---|---:|---|", *goal_rows]),
     ]
     return "\n\n".join(parts) + "\n"

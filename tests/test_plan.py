@@ -9,7 +9,7 @@ from fibo_qp.planning.prepare import prepare
 
 
 def test_moves_in_order_and_clear_of_the_canvas() -> None:
-    job = prepare("FI", overrides={"ik": {"backend": "analytic"}})
+    job = prepare("FI", overrides={"ik": {"backend": "analytic"}, "trajectory": {"hops": "straight"}})
     kinds = [m.kind for m in job.moves]
     assert kinds[0] == "travel" and kinds[-1] == "home"
     lift = job.canvas.lift

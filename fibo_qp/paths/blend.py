@@ -22,7 +22,7 @@ import numpy as np
 from fibo_qp.paths.segments import Arc, Line, Segment
 
 _STRAIGHT = 1e-9  # [rad] a vertex turning less than this is not a corner
-_TINY = 1e-12  # [m] shorter lines are dropped
+_TINY = 1e-9  # [m] shorter lines are dropped (their direction is noise); the next piece starts where the last ends
 
 
 def turning_angle(u1: np.ndarray, u2: np.ndarray) -> float:
