@@ -111,14 +111,21 @@ def test_every_stroke_inked_and_no_ink_elsewhere(drawn: tuple[str, Path, int]) -
 
 
 def test_pen_lifted_between_strokes(drawn: tuple[str, Path, int]) -> None:
-    """From the first tick to the last the pen stands at least ``lift`` above the plane, except on the moves that
-    draw, lower and raise."""
+    """From the first tick to the last the pen stands at least ``lift`` above the plane, except while it draws and
+    within ``lift`` (in the plane) of a stroke's ends, where it leaves and meets the paper (tests/test_job_time.py
+    checks the rule's exact form: the end just left and the start next)."""
     _, out, _ = drawn
     trace = read_trace(out / "trace.csv")
-    canvas = Strokes.read(out / "strokes.json").canvas
-    away = ~np.isin(trace.state, ["DRAW", "PEN_DOWN", "PEN_UP"])
+    strokes = Strokes.read(out / "strokes.json")
+    canvas = strokes.canvas
+    away = trace.state != "DRAW"
     assert away[0] and away[-1]
-    height = canvas.distance(trace.p[away])
+    ends = canvas.to_plane(np.array([p for s in strokes.strokes for p in (s.points[0], s.points[-1])]))
+    flat = canvas.to_plane(trace.p)
+    r = np.linalg.norm(flat[:, None, :] - ends[None, :, :], axis=2).min(axis=1)
+    far = away & (r > canvas.lift)
+    assert far.sum() > 100  # the pen does travel between strokes
+    height = canvas.distance(trace.p[far])
     assert height.min() >= canvas.lift - 2e-4  # [m] within 0.2 mm of the lift (tracking error)
 
 

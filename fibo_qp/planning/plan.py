@@ -1,14 +1,17 @@
 """The plan: the moves that draw laid-out strokes, from home and back.
 
-For each stroke: travel with the pen up (``lift`` from the plane) to above its first point, lower straight along
-the normal onto it, draw it in linear mode, raise straight along the normal; after the last stroke, return home.
-Travel moves run at constant height ``lift`` above the plane (or, the first one, from home down to that height on a
-straight line), so the clearance is kept along the whole move.
+With ``trajectory.hops: blended`` (the default) the pen goes from home down onto the first stroke, from each
+stroke's end to the next stroke's start, and from the last stroke home, each in ONE smooth move that leaves and
+meets the paper along the normal and stays at ``lift`` wherever it is farther than ``lift`` from those two stroke
+ends (:mod:`fibo_qp.planning.blended`, :mod:`fibo_qp.planning.hops`). With ``hops: straight``, for each stroke:
+travel at ``lift`` to above its first point, lower straight along the normal onto it, draw it, raise straight along
+the normal; after the last stroke, return home.
 
 A stroke is drawn as one move per smooth run (:func:`fibo_qp.paths.chain.smooth_runs`): consecutive segments whose
 tangents agree within ``tangent_tolerance`` (0.5° by default) form one :class:`~fibo_qp.paths.chain.PathChain`
-followed with one α profile, so the pen does not stop at their joins. At a corner it stops: every move ends at
-rest on its via point. A closed loop such as "O" is one move too: the proximity detector reports its end only once
+followed with one α profile, so the pen does not stop at their joins. Gentle corners are rounded within
+``trajectory.corner_tolerance`` first (:mod:`fibo_qp.paths.corners`); at a sharper corner it stops: every move ends
+at rest on its via point. A closed loop such as "O" is one move too: the proximity detector reports its end only once
 the pen has left it (:class:`~fibo_qp.scheduling.proximity.ProximityDetector`).
 """
 
