@@ -9,8 +9,8 @@ import numpy as np
 from fibo_qp.trajectory.moves import PathLike
 
 KINDS = ("travel", "lower", "draw", "raise", "home")
-"""Clearance [m] a draw move keeps from its own end point until it gets there: well above the proximity tolerance
-ε (0.1 mm) plus the path error budget (0.3 mm)."""
+"""The kinds of move, in the order a stroke's moves come; ``home`` ends the plan (docs/via-points.md). A blended hop
+(raise, travel and lower in one) is a ``travel`` (or, back to home, a ``home``)."""
 
 
 @dataclass

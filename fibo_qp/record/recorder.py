@@ -69,7 +69,7 @@ class TraceRecorder:
         self._rows += 1
 
     def finish(self) -> Trace:
-        """The recorded rows as a :class:`~fibo_qp.record.files.Trace`."""
+        """The recorded rows as a :class:`~fibo_qp.record.trace.Trace`."""
         return Trace.from_columns(self._num[: self._rows], self._state, self._letter, self.joint_names)
 
 
