@@ -7,11 +7,11 @@ Definitions (all from ``trace.csv`` and ``strokes.json``, so that anyone can rec
 - **off-plane** [mm]: at each pen-down tick, |n·(p − origin)|, the distance of the pen tip from the plane;
 - **travel clearance** [mm]: the least height of the pen above the plane over the ticks off the strokes (every
   state but ``DRAW``) that are farther than ``lift``, in the plane, from both the end of the stroke last drawn and
-  the start of the stroke drawn next (docs/canvas.md, :mod:`fibo_qp.analysis.clearance`): the rule asks for at least ``lift``
-  there; nearer those two points the pen may be lower, but a tick within 1 mm of the plane farther than the path
-  error budget from them is **stray ink** (a violation). The two points are the ends of the intended strokes
-  (``strokes.json``) nearest to the pen where its ``DRAW`` ticks end and begin, so that a stroke drawn in either
-  direction is judged alike;
+  the start of the stroke drawn next (docs/canvas.md, :mod:`fibo_qp.analysis.clearance`): the rule asks for at
+  least ``lift`` there; nearer those two points the pen may be lower, but a tick within 1 mm of the plane farther
+  than the path error budget from them is **stray ink** (a violation). The two points are the ends of the intended
+  strokes (``strokes.json``) nearest to the pen where its ``DRAW`` ticks end and begin, so that a stroke drawn in
+  either direction is judged alike;
 - **off paper** [s]: the time not drawing (travel, lifts and the proximity waits): ``duration_s − pen_down_s``;
 - per joint: the peak measured |q̇| against the velocity limit, and the share of ticks at the limit (the command
   within 0.1 % of it).
