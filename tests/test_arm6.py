@@ -421,9 +421,12 @@ def test_every_stroke_inked_and_no_ink_elsewhere(drawn: Drawn) -> None:
     assert nearest(ink, np.concatenate(intended)).max() <= 5e-4  # [m]
     for ws, points in zip(job.strokes, intended, strict=True):
         assert nearest(points, ink).max() <= 5e-4, f"stroke {ws.letter}:{ws.stroke} has a gap"
-    # The pen stays lifted away from the strokes: at least lift − 0.2 mm above the plane.
-    away = ~np.isin(trace.state, ["DRAW", "PEN_DOWN", "PEN_UP"])
-    assert canvas.distance(trace.p[away]).min() >= canvas.lift - 2e-4
+    # The pen stays lifted away from the strokes: at least lift − 0.2 mm above the plane farther than lift (in the
+    # plane) from the stroke ends, where it leaves and meets the paper.
+    ends = canvas.to_plane(np.array([p for ws in job.strokes for p in (ws.sample(1e-3)[0], ws.sample(1e-3)[-1])]))
+    r = np.linalg.norm(canvas.to_plane(trace.p)[:, None, :] - ends[None, :, :], axis=2).min(axis=1)
+    far = (trace.state != "DRAW") & (r > canvas.lift)
+    assert far.sum() > 100 and canvas.distance(trace.p[far]).min() >= canvas.lift - 2e-4
 
 
 def test_starts_and_ends_at_home_turning_the_pen_in_place(drawn: Drawn) -> None:
