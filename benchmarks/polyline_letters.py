@@ -12,7 +12,7 @@ from pathlib import Path
 
 import yaml
 
-TEXT = "COUSD"
+TEXT = "COUSDC"  # C twice: two strokes share one label (letter, stroke)
 
 
 def _arc(cx: float, cy: float, r: float, a0: float, a1: float, step_deg: float) -> list[list[float]]:

@@ -157,11 +157,13 @@ def _check_trace(report: dict, trace: object, strokes: dict) -> float:
     tr = trace
     lift = strokes["canvas"]["lift"]
     h = tr.p[:, 2] - strokes["canvas"]["origin"][2]  # the default canvas is horizontal
-    ends = {(s["letter"], s["stroke"]): np.array(s["points"]) for s in strokes["strokes"]}
+    ends: dict[tuple[str, int], list[np.ndarray]] = {}  # a label may name several strokes (a repeated letter)
+    for s in strokes["strokes"]:
+        pts = np.array(s["points"])
+        ends.setdefault((s["letter"], s["stroke"]), []).extend([pts[0], pts[-1]])
     draw = tr.state == "DRAW"
     edges = np.flatnonzero(np.diff(draw.astype(int)))
     starts, stops = edges[draw[edges + 1]] + 1, edges[~draw[edges + 1]] + 1
-    anchors: list[list[np.ndarray]] = []
     least = np.inf
     for i in range(len(tr.t)):
         if draw[i]:
@@ -171,19 +173,16 @@ def _check_trace(report: dict, trace: object, strokes: dict) -> float:
         after = starts[starts > i]
         if len(before):
             k = before[-1] - 1
-            pts = ends[(tr.letter[k], int(tr.stroke[k]))]
-            near.append(min((pts[0], pts[-1]), key=lambda e: np.linalg.norm(e[:2] - tr.p[k, :2])))
+            near.append(min(ends[(tr.letter[k], int(tr.stroke[k]))], key=lambda e: np.linalg.norm(e[:2] - tr.p[k, :2])))
         if len(after):
             k = after[0]
-            pts = ends[(tr.letter[k], int(tr.stroke[k]))]
-            near.append(min((pts[0], pts[-1]), key=lambda e: np.linalg.norm(e[:2] - tr.p[k, :2])))
+            near.append(min(ends[(tr.letter[k], int(tr.stroke[k]))], key=lambda e: np.linalg.norm(e[:2] - tr.p[k, :2])))
         r = min((np.linalg.norm(tr.p[i, :2] - e[:2]) for e in near), default=np.inf)
         if r > lift:
             least = min(least, h[i])
             assert h[i] >= lift - 0.2e-3, f"t = {tr.t[i]:.3f}: {h[i] * 1e3:.2f} mm up, {r * 1e3:.1f} mm from the ends"
         if h[i] <= 1e-3:
             assert r <= 0.3e-3, f"stray ink at t = {tr.t[i]:.3f}: {r * 1e3:.2f} mm from the stroke ends"
-    del anchors
     vmax = np.array([report["joints"][j]["limit"] for j in tr.joint_names])
     assert np.all(np.abs(tr.dq).max(axis=0) <= 1.02 * vmax)
     assert report["max_path_error_mm"] <= 0.3 and report["ok"]

@@ -91,12 +91,16 @@ def path_errors(trace: Trace, strokes: Strokes) -> np.ndarray:
 
 
 def _stroke_ends(trace: Trace, strokes: Strokes) -> list[tuple[int, int, np.ndarray, np.ndarray]]:
-    """Per run of ``DRAW`` ticks: its [start, stop) ticks and the intended stroke's ends where it begins and ends."""
+    """Per run of ``DRAW`` ticks: its [start, stop) ticks and the intended stroke ends where it begins and ends.
+
+    A label (letter, stroke) may name several strokes (a letter that appears twice): the end taken is the nearest to
+    the pen among the ends of every stroke with that label.
+    """
     canvas = strokes.canvas
     out = []
     for a, b in runs(trace.state == "DRAW"):
         match = [s for s in strokes.strokes if s.letter == trace.letter[a] and s.stroke == trace.stroke[a]]
-        ends = np.array([match[0].points[0], match[0].points[-1]]) if match else trace.p[[a, b - 1]]
+        ends = np.array([p for s in match for p in (s.points[0], s.points[-1])]) if match else trace.p[[a, b - 1]]
         plane = canvas.to_plane(ends)
 
         def nearest(k: int, ends: np.ndarray = ends, plane: np.ndarray = plane) -> np.ndarray:
