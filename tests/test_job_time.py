@@ -211,3 +211,18 @@ def test_polyline_text_flows_through_its_corners(polyline: tuple) -> None:
     _check_trace(report, trace, strokes)
     ratio = report["duration_s"] / _bound(text, letters)
     assert ratio <= 1.10  # measured 1.02 (1.67 stopping at every corner, with straight hops)
+
+
+def test_a_stroke_starting_where_the_last_ended_rises_only_clear_of_the_ink() -> None:
+    from fibo_qp.planning.blended import blended_plan
+    from fibo_qp.strokes import Stroke
+
+    a = np.array([0.15, -0.02, 0.0])
+    b, c = a + np.array([0.01, 0, 0]), a + np.array([0.01, 0.01, 0])
+    moves = blended_plan([Stroke("L", 0, [Line(a, b)]), Stroke("L", 1, [Line(b, c)])], N, LIFT, a + 0.08 * N, 0.01)
+    kinds = [m.kind for m in moves]
+    assert kinds == ["travel", "draw", "raise", "lower", "draw", "home"]
+    up, down = moves[2], moves[3]
+    np.testing.assert_allclose(up.end, b + 2 * NORMAL_LEG * N, atol=1e-12)  # 3 mm up, straight, and back down
+    np.testing.assert_allclose(down.end, b, atol=1e-12)
+    assert 2 * NORMAL_LEG > 1e-3 + 1e-3  # more than the ink distance plus a millimetre of tracking margin

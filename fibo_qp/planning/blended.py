@@ -10,7 +10,7 @@ import numpy as np
 from fibo_qp.paths.chain import as_path, smooth_runs
 from fibo_qp.paths.corners import round_corners
 from fibo_qp.paths.segments import Line
-from fibo_qp.planning.hops import home_candidates, hop_candidates
+from fibo_qp.planning.hops import NORMAL_LEG, home_candidates, hop_candidates
 from fibo_qp.planning.spec import MoveSpec
 from fibo_qp.strokes import Stroke
 from fibo_qp.trajectory.moves import PathLike
@@ -53,12 +53,16 @@ def blended_plan(
         if paths:
             moves.append(_hop("travel", paths, ws.letter, ws.stroke))
         else:
-            here = home if last is None else last + up
+            # Straight moves; between stroke ends closer than 2·NORMAL_LEG (e.g. one stroke starting where the last
+            # ended) only 2·NORMAL_LEG up: all of it within lift of both ends, clear of the ink distance.
+            close = last is not None and float(np.linalg.norm(first - last)) < 2.0 * NORMAL_LEG
+            rise = min(lift, 2.0 * NORMAL_LEG) * n if close else up
+            here = home if last is None else last + rise
             if last is not None:
                 moves.append(MoveSpec("raise", Line(last, here), *moves[-1].label))
-            if np.linalg.norm(first + up - here) > 1e-9:
-                moves.append(MoveSpec("travel", Line(here, first + up), ws.letter, ws.stroke))
-            moves.append(MoveSpec("lower", Line(first + up, first), ws.letter, ws.stroke))
+            if np.linalg.norm(first + rise - here) > 1e-9:
+                moves.append(MoveSpec("travel", Line(here, first + rise), ws.letter, ws.stroke))
+            moves.append(MoveSpec("lower", Line(first + rise, first), ws.letter, ws.stroke))
         moves.extend(draw_moves(ws, tangent_tolerance, corner_tolerance, corner_max_angle))
         last = ws.segments[-1].point(1.0)
     if last is not None:
