@@ -219,7 +219,9 @@ def test_a_stroke_starting_where_the_last_ended_rises_only_clear_of_the_ink() ->
 
     a = np.array([0.15, -0.02, 0.0])
     b, c = a + np.array([0.01, 0, 0]), a + np.array([0.01, 0.01, 0])
-    moves = blended_plan([Stroke("L", 0, [Line(a, b)]), Stroke("L", 1, [Line(b, c)])], N, LIFT, a + 0.08 * N, 0.01)
+    moves = blended_plan(
+        [Stroke("L", 0, [Line(a, b)]), Stroke("L", 1, [Line(b, c)])], N, LIFT, a + np.array([0, 0.05, 0.08]), 0.01
+    )
     kinds = [m.kind for m in moves]
     assert kinds == ["travel", "draw", "raise", "lower", "draw", "home"]
     up, down = moves[2], moves[3]
