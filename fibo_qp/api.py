@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from fibo_qp.analysis.report import Report, build_report
-from fibo_qp.planning.prepare import Job, prepare, prepare_plan
+from fibo_qp.planning.prepare import Job, prepare
 from fibo_qp.record.outputs import check_writable, write_outputs
 from fibo_qp.record.recorder import write_trace_csv
 from fibo_qp.record.trace import Trace
@@ -173,8 +173,11 @@ def run_file(
     ik: str | None = None,
     progress: Callable[[float], None] | None = None,
 ) -> Drawing:
-    """Execute a via-point file, as ``fibo-qp run FILE`` does (docs/via-points.md)."""
-    job = prepare_plan(Path(path), _config(config), _overrides(robot, ik, None))
+    """Execute a via-point file (the project's or one of the lab's), as ``fibo-qp run FILE`` does
+    (docs/via-points.md)."""
+    from fibo_qp.planning.labjob import prepare_file
+
+    job = prepare_file(Path(path), _config(config), _overrides(robot, ik, None))
     return run_job(job, progress)
 
 

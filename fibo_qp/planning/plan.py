@@ -159,6 +159,10 @@ class TimedMove:
         """No axis target of its own: the IK keeps the one it holds (the canvas normal, if any)."""
         return None
 
+    def joint_reference(self, tau: float) -> None:
+        """None: the IK maps the pen reference."""
+        return None
+
 
 def _describe(move: MoveSpec) -> str:
     if move.letter:
