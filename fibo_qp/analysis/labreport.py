@@ -111,7 +111,8 @@ def add_lab_report(
     report["stretched_start"] = plan.stretched_start
     clearance = _clearance(moves, canvas, result)
     report["min_travel_clearance_mm"] = clearance * 1e3
-    violations = [v for v in report["violations"] if not v.startswith("travel clearance")]
+    # Clearance and stray ink are judged here, on the file's own moves (low_pen_up_moves lists the low ones).
+    violations = [v for v in report["violations"] if not v.startswith(("travel clearance", "stray ink"))]
     tol = config["report"]["clearance_tolerance_mm"]
     if clearance * 1e3 < canvas.lift * 1e3 - tol:
         violations.append(
