@@ -200,7 +200,7 @@ def _bound(text: str, letters: Path | None) -> float:
 
 def test_fibo_blended_hops_keep_the_rule_and_the_job_time_ratio(fibo: tuple) -> None:
     text, letters, report, trace, strokes = fibo
-    assert "PEN_UP" not in set(trace.state) and "PEN_DOWN" not in set(trace.state)  # every hop blended
+    assert not {"RAISE", "LOWER", "PEN_UP", "PEN_DOWN"} & set(trace.state)  # every hop blended
     _check_trace(report, trace, strokes)
     ratio = report["duration_s"] / _bound(text, letters)
     assert ratio <= 2.35  # measured 2.26 (2.67 with straight hops)

@@ -91,7 +91,7 @@ def test_via_point_file_on_the_lab_arm(lab_run: Path) -> None:
     assert float(np.linalg.norm(trace.q, axis=1).min()) <= 1e-3  # the proximity detector's ε_q is 0.5 mrad
     np.testing.assert_allclose(trace.p[-1], [0.24, 0.0, 0.18], atol=2e-4)
     states = [s for i, s in enumerate(trace.state) if i == 0 or s != trace.state[i - 1]]
-    assert states == ["TRAVEL", "PEN_DOWN", "DRAW", "PEN_UP", "TRAVEL", "PEN_DOWN", "DRAW", "PEN_UP", "DONE"]
+    assert states == ["TRAVEL", "LOWER", "DRAW", "RAISE", "TRAVEL", "LOWER", "DRAW", "RAISE", "DONE"]
 
 
 def test_pentype_file_on_the_ur5e_wall(tmp_path: Path) -> None:

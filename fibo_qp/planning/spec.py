@@ -24,6 +24,7 @@ class MoveSpec:
         letter: The character drawn or approached ("" for the way home).
         stroke: The stroke index within the letter (-1 for the way home).
         requested_duration: A duration asked for [s] (None: as fast as the limits allow).
+        index: The move's index in the via-point file it was read from (None: planned from text).
         alternatives: Other paths between the same via points (blended hops, :mod:`fibo_qp.planning.hops`):
             :func:`time_plan` times ``segment`` and each of them and keeps the fastest.
     """
@@ -33,6 +34,7 @@ class MoveSpec:
     letter: str = ""
     stroke: int = -1
     requested_duration: float | None = None
+    index: int | None = None
     alternatives: tuple[PathLike, ...] = ()
 
     @property

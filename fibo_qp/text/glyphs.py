@@ -33,6 +33,7 @@ import numpy as np
 import yaml
 
 from fibo_qp.canvas import format_value
+from fibo_qp.config import SafeLoader
 from fibo_qp.data import data_dir
 from fibo_qp.errors import LetterError
 from fibo_qp.paths.segments import Arc
@@ -80,7 +81,11 @@ class Glyph:
     source: Path | None = None
 
 
-class _UniqueKeyLoader(yaml.SafeLoader):
+GLYPH_LARGEST = 1e3
+"""The largest magnitude of a glyph number [cap heights]: a glyph is about 1 wide and tall."""
+
+
+class _UniqueKeyLoader(SafeLoader):
     """A safe YAML loader that refuses a key repeated in one mapping (PyYAML keeps the last silently)."""
 
     def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
@@ -137,6 +142,8 @@ class _Checker:
         x = float(value)
         if not math.isfinite(x):
             raise self.fail(f"{what} is {format_value(x)}: {fix}", stroke, entry)
+        if abs(x) > GLYPH_LARGEST:
+            raise self.fail(f"{what} is {format_value(x)}: too large; glyph units are cap heights", stroke, entry)
         return x
 
     def point(self, value: Any, what: str, stroke: int, entry: int) -> Point:
