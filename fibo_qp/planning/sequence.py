@@ -9,6 +9,10 @@ paper* after ``lower`` and ``draw``. So:
 - ``travel`` and ``home`` start with the pen up (after a ``raise``, not on the paper);
 - the last move leaves the pen up.
 
+A blended hop (``trajectory.hops: blended``) is a ``travel`` (or ``home``) that starts on the paper at a stroke's end
+and (a ``travel``) ends on it at the next stroke's start: it may, when its first (last) piece is a straight line
+along the normal at least 1 mm long, so that it leaves (meets) the paper without dragging ink.
+
 "On the paper" is within 1 mm of the canvas plane (the distance at which the pen leaves ink).
 """
 
@@ -40,6 +44,19 @@ def _pieces_points(move: MoveSpec) -> np.ndarray:
     return np.array(points)
 
 
+def _along_normal(move: MoveSpec, canvas: Canvas, first: bool) -> bool:
+    """The move's first (or last) piece is a straight line along the normal, at least ``ON_PAPER`` long."""
+    from fibo_qp.paths.segments import Line
+    from fibo_qp.planning.viafile import segments_of
+
+    segs = segments_of(move)
+    seg = segs[0] if first else segs[-1]
+    if not isinstance(seg, Line) or seg.length < ON_PAPER:
+        return False
+    d = (np.asarray(seg.end) - np.asarray(seg.start)) / seg.length
+    return bool(abs(abs(float(d @ canvas.normal)) - 1.0) < 1e-6)
+
+
 def check_order(moves: list[MoveSpec], canvas: Canvas, source: str) -> None:
     """Check that every move starts with the pen where it needs it (module docstring).
 
@@ -59,7 +76,8 @@ def check_order(moves: list[MoveSpec], canvas: Canvas, source: str) -> None:
             raise ConfigError(
                 f"{where} follows {prev}, with the pen off the paper: {_NEEDS_DOWN[move.kind]} must come before it"
             )
-        if move.kind in _NEEDS_UP and down:
+        hop = move.kind in ("travel", "home") and _along_normal(move, canvas, first=True)
+        if move.kind in _NEEDS_UP and down and not hop:
             raise ConfigError(
                 f"{where} follows {prev}, with the pen on the paper: {_NEEDS_UP[move.kind]} must come before it"
             )
@@ -74,7 +92,8 @@ def check_order(moves: list[MoveSpec], canvas: Canvas, source: str) -> None:
                 f"{where}: ends {off[-1] * 1e3:.2f} mm off the canvas plane; a lower ends on the paper "
                 "(within 1 mm; config canvas.origin, canvas.normal)"
             )
-        down = move.kind in ("lower", "draw")
+        lands = move.kind == "travel" and off[-1] <= ON_PAPER and _along_normal(move, canvas, first=False)
+        down = move.kind in ("lower", "draw") or lands
         prev = f"moves[{move.index if move.index is not None else k}] ({move.kind})"
     if down:
         raise ConfigError(f"{source}: the last move, {prev}, leaves the pen on the paper: end with a raise (and home)")
