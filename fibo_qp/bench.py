@@ -172,6 +172,8 @@ def run_bench(budget: str = "full") -> dict[str, Any]:
     _log(f"pen-down time against TOPP-RA, {b.text!r} (needs the optional toppra) ...")
     result["timing_vs_toppra"] = load_benchmark("bench_timing").run(b.text)
     result["process"] = process_section(b)
+    _log(f"whole job against the pen-down TOPP-RA bound, {b.text!r} and polyline glyphs (needs toppra) ...")
+    result["job_vs_toppra"] = load_benchmark("bench_timing").job_ratios([b.text], polyline=budget == "full")
     result["goals"] = goals(result)
     result["elapsed_s"] = time.perf_counter() - t_start
     return result
@@ -252,6 +254,7 @@ def markdown_table(result: dict[str, Any]) -> str:
         "Behaviour at the limits (open loop):\n\n" + load_benchmark("bench_limits").table(result["limits"]),
         load_benchmark("bench_timing").markdown(result["timing_vs_toppra"]),
         load_benchmark("bench_process").table(result["process"]),
+        load_benchmark("bench_timing").job_markdown(result.get("job_vs_toppra", {})),
         "\n".join(["| goal | target | measured | met |", "|---|---|---:|---|", *goal_rows]),
     ]
     return "\n\n".join(parts) + "\n"

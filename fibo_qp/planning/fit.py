@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -204,6 +204,7 @@ def plan_drawing(
     reach: Callable[[], ReachTest],
     p_home: np.ndarray,
     order: bool = True,
+    plan_options: Mapping[str, Any] | None = None,
 ) -> Planned:
     """Lay out, order, plan and preflight a drawing, fitted to the reach when ``canvas.fit`` is ``shrink``.
 
@@ -216,6 +217,7 @@ def plan_drawing(
         reach: Builds the cheap reach test (only called when fitting is needed).
         p_home: The pen at home [m, world].
         order: Whether to order the strokes (:func:`~fibo_qp.planning.order.order_strokes`).
+        plan_options: Keyword arguments of :func:`~fibo_qp.planning.plan.build_plan` (hops, cornering).
 
     Raises:
         ReachabilityError: Out of reach with ``fit: none``, or even at ``canvas.min_letter_height``: the message
@@ -226,7 +228,7 @@ def plan_drawing(
         given = make(c, s)
         strokes = order_strokes(given) if order else given
         travel = {"before": travel_length(given), "after": travel_length(strokes)}
-        return strokes, preflight(build_plan(strokes, c.normal, c.lift, p_home), c), travel
+        return strokes, preflight(build_plan(strokes, c.normal, c.lift, p_home, **dict(plan_options or {})), c), travel
 
     try:
         strokes, moves, travel = attempt(canvas, scale)

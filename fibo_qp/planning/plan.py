@@ -1,22 +1,27 @@
 """The plan: the moves that draw laid-out strokes, from home and back.
 
-For each stroke: travel with the pen up (``lift`` from the plane) to above its first point, lower straight along
-the normal onto it, draw it in linear mode, raise straight along the normal; after the last stroke, return home.
-Travel moves run at constant height ``lift`` above the plane (or, the first one, from home down to that height on a
-straight line), so the clearance is kept along the whole move.
+With ``trajectory.hops: blended`` (the default) the pen goes from home down onto the first stroke, from each
+stroke's end to the next stroke's start, and from the last stroke home, each in ONE smooth move that leaves and
+meets the paper along the normal and stays at ``lift`` wherever it is farther than ``lift`` from those two stroke
+ends (:mod:`fibo_qp.planning.blended`, :mod:`fibo_qp.planning.hops`). With ``hops: straight``, for each stroke:
+travel at ``lift`` to above its first point, lower straight along the normal onto it, draw it, raise straight along
+the normal; after the last stroke, return home.
 
 A stroke is drawn as one move per smooth run (:func:`fibo_qp.paths.chain.smooth_runs`): consecutive segments whose
 tangents agree within ``tangent_tolerance`` (0.5° by default) form one :class:`~fibo_qp.paths.chain.PathChain`
-followed with one α profile, so the pen does not stop at their joins. At a corner it stops: every move ends at
-rest on its via point. A closed loop such as "O" is one move too: the proximity detector reports its end only once
+followed with one α profile, so the pen does not stop at their joins. Gentle corners are rounded within
+``trajectory.corner_tolerance`` first (:mod:`fibo_qp.paths.corners`); at a sharper corner it stops: every move ends
+at rest on its via point. A closed loop such as "O" is one move too: the proximity detector reports its end only once
 the pen has left it (:class:`~fibo_qp.scheduling.proximity.ProximityDetector`).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -24,54 +29,29 @@ from fibo_qp.errors import FiboQPError, ReachabilityError
 from fibo_qp.kinematics.analytic import AnalyticKinematics
 from fibo_qp.limits import JointLimits
 from fibo_qp.messages import TaskState
-from fibo_qp.paths.chain import TANGENT_TOLERANCE, as_path, smooth_runs
+from fibo_qp.paths.chain import TANGENT_TOLERANCE
 from fibo_qp.paths.segments import Line
+from fibo_qp.planning.blended import blended_plan, draw_moves
 from fibo_qp.planning.reach import Overshoot, farthest_out
+from fibo_qp.planning.spec import KINDS, MoveSpec
 from fibo_qp.robot import Robot
 from fibo_qp.timing.linear import JointPathSamples, TimingSettings, path_grid, sample_joint_path, time_samples
 from fibo_qp.trajectory.moves import LinearMove, PathLike, TrajectoryError
 
-KINDS = ("travel", "lower", "draw", "raise", "home")
-"""The kinds of move, in the order a stroke's moves come; ``home`` ends the plan (docs/via-points.md)."""
+__all__ = ["KINDS", "MoveSpec", "TimedMove", "analytic_sampler", "build_plan", "plan_options", "time_plan"]
+
 MAX_PATH_LENGTH = 100.0
 """A move longer than this [m] is out of reach of any arm; it is refused before its path is sampled."""
 
 
-@dataclass
-class MoveSpec:
-    """One move between two via points, in linear mode: its geometry, before it is timed (then a :class:`TimedMove`).
-
-    Attributes:
-        kind: ``"travel"``, ``"lower"``, ``"draw"``, ``"raise"`` or ``"home"``.
-        segment: The pen's path [m, world]: a :class:`~fibo_qp.paths.Line`, an :class:`~fibo_qp.paths.Arc`, or a
-            :class:`~fibo_qp.paths.chain.PathChain` of tangent-continuous segments (one smooth run of a stroke).
-        letter: The character drawn or approached ("" for the way home).
-        stroke: The stroke index within the letter (-1 for the way home).
-        requested_duration: A duration asked for [s] (None: as fast as the limits allow).
-        index: The move's index in the via-point file it was read from (None: planned from text).
-    """
-
-    kind: str
-    segment: PathLike
-    letter: str = ""
-    stroke: int = -1
-    requested_duration: float | None = None
-    index: int | None = None
-
-    @property
-    def pen_down(self) -> bool:
-        """True while a stroke is drawn."""
-        return self.kind == "draw"
-
-    @property
-    def start(self) -> np.ndarray:
-        """First via point p_i [m, world]."""
-        return self.segment.point(0.0)
-
-    @property
-    def end(self) -> np.ndarray:
-        """Last via point p_f [m, world]."""
-        return self.segment.point(1.0)
+def plan_options(config: dict[str, Any]) -> dict[str, Any]:
+    """The keyword arguments of :func:`build_plan` that the config's ``trajectory`` section sets."""
+    section = config["trajectory"]
+    return {
+        "blend_hops": section["hops"] == "blended",
+        "corner_tolerance": float(section["corner_tolerance"]),
+        "corner_max_angle": math.radians(float(section["corner_max_angle"])),
+    }
 
 
 def build_plan(
@@ -81,6 +61,9 @@ def build_plan(
     p_home: np.ndarray,
     *,
     tangent_tolerance: float = TANGENT_TOLERANCE,
+    blend_hops: bool = False,
+    corner_tolerance: float = 0.0,
+    corner_max_angle: float = 0.0,
 ) -> list[MoveSpec]:
     """The moves that draw ``strokes`` (laid out on the canvas, see :func:`fibo_qp.text.layout.layout`).
 
@@ -90,7 +73,13 @@ def build_plan(
         lift: Pen retreat from the plane between strokes [m].
         p_home: Pen position at home [m, world]; the plan starts and ends there.
         tangent_tolerance: Largest tangent angle [rad] at a join drawn without a stop.
+        blend_hops: Join raise, travel and lower into one blended move (:mod:`fibo_qp.planning.hops`) wherever a
+            candidate keeps the clearance rule; otherwise three straight moves.
+        corner_tolerance: Round a stroke's corners by tangent arcs within this distance [m] of them (0: never).
+        corner_max_angle: Only corners turning by at most this angle [rad] are rounded.
     """
+    if blend_hops:
+        return blended_plan(strokes, normal, lift, p_home, tangent_tolerance, corner_tolerance, corner_max_angle)
     up = lift * np.asarray(normal, dtype=float)
     moves: list[MoveSpec] = []
     here = np.asarray(p_home, dtype=float)
@@ -101,9 +90,7 @@ def build_plan(
         if np.linalg.norm(above - here) > 1e-9:
             moves.append(MoveSpec("travel", Line(here, above), ws.letter, ws.stroke))
         moves.append(MoveSpec("lower", Line(above, first), ws.letter, ws.stroke))
-        moves.extend(
-            MoveSpec("draw", as_path(run), ws.letter, ws.stroke) for run in smooth_runs(ws.segments, tangent_tolerance)
-        )
+        moves.extend(draw_moves(ws, tangent_tolerance, corner_tolerance, corner_max_angle))
         here = last + up
         moves.append(MoveSpec("raise", Line(last, here), ws.letter, ws.stroke))
     if np.linalg.norm(here - p_home) > 1e-9:
@@ -253,30 +240,57 @@ def time_plan(
     joint_limits = robot.limits if limits is None else limits
     for move in moves:
         move_settings = fast if move.kind in ("travel", "home") else settings
-        try:
-            length = float(move.segment.length)
-            if not length <= MAX_PATH_LENGTH:  # no arm spans it (and its grid would not fit in memory)
-                raise ReachabilityError(f"its path is {length:.3g} m long")
-            samples = sampler(move.segment, path_grid(move.segment, move_settings), q_seed)
-        except ReachabilityError as exc:
-            raise ReachabilityError(_out_of_reach(move, exc, moves, far), exc.distance, exc.reach) from None
-        except TrajectoryError as exc:
-            raise ReachabilityError(f"{_describe(move)}: {exc}") from None
-        q = samples.q
-        below = robot.q_lower - q
-        above = q - robot.q_upper
-        worst = np.maximum(below, above)
-        if np.any(worst > 0):
-            k, j = np.unravel_index(int(np.argmax(worst)), worst.shape)
-            p = ", ".join(f"{x:.4f}" for x in move.segment.point(float(samples.s[k])))
-            raise ReachabilityError(
-                f"{_describe(move)} at [{p}] m needs {robot.joint_names[j]} = {q[k, j]:.3f} rad, outside its range "
-                f"[{robot.q_lower[j]:.3f}, {robot.q_upper[j]:.3f}] rad by {worst[k, j]:.3f} rad"
-            )
-        try:
-            motion = time_samples(move.segment, samples, joint_limits, move_settings, move.requested_duration)
-        except FiboQPError as exc:
-            raise ReachabilityError(f"{_describe(move)}: cannot be timed: {exc}") from None
-        timed.append(TimedMove(move, motion, q[0], q[-1]))
+        best: tuple[MoveSpec, LinearMove, np.ndarray] | None = None
+        error: ReachabilityError | None = None
+        for path in (move.segment, *move.alternatives):
+            option = dataclasses.replace(move, segment=path, alternatives=())
+            try:
+                motion, q = _time_move(option, sampler, robot, move_settings, q_seed, joint_limits, (moves, far))
+            except ReachabilityError as exc:
+                error = error or exc
+                continue
+            if best is None or motion.duration < best[1].duration:
+                best = (option, motion, q)
+        if best is None:
+            assert error is not None
+            raise error
+        option, motion, q = best
+        timed.append(TimedMove(option, motion, q[0], q[-1]))
         q_seed = q[-1]
     return timed
+
+
+def _time_move(
+    move: MoveSpec,
+    sampler: Sampler,
+    robot: Robot,
+    move_settings: TimingSettings,
+    q_seed: np.ndarray,
+    joint_limits: JointLimits,
+    context: tuple[list[MoveSpec], Overshoot | None],
+) -> tuple[LinearMove, np.ndarray]:
+    """Map one move's path to joint space, check it within the ranges, and time it (see :func:`time_plan`)."""
+    moves, far = context
+    try:
+        length = float(move.segment.length)
+        if not length <= MAX_PATH_LENGTH:  # no arm spans it (and its grid would not fit in memory)
+            raise ReachabilityError(f"its path is {length:.3g} m long")
+        samples = sampler(move.segment, path_grid(move.segment, move_settings), q_seed)
+    except ReachabilityError as exc:
+        raise ReachabilityError(_out_of_reach(move, exc, moves, far), exc.distance, exc.reach) from None
+    except TrajectoryError as exc:
+        raise ReachabilityError(f"{_describe(move)}: {exc}") from None
+    q = samples.q
+    worst = np.maximum(robot.q_lower - q, q - robot.q_upper)
+    if np.any(worst > 0):
+        k, j = np.unravel_index(int(np.argmax(worst)), worst.shape)
+        p = ", ".join(f"{x:.4f}" for x in move.segment.point(float(samples.s[k])))
+        raise ReachabilityError(
+            f"{_describe(move)} at [{p}] m needs {robot.joint_names[j]} = {q[k, j]:.3f} rad, outside its range "
+            f"[{robot.q_lower[j]:.3f}, {robot.q_upper[j]:.3f}] rad by {worst[k, j]:.3f} rad"
+        )
+    try:
+        motion = time_samples(move.segment, samples, joint_limits, move_settings, move.requested_duration)
+    except FiboQPError as exc:
+        raise ReachabilityError(f"{_describe(move)}: cannot be timed: {exc}") from None
+    return motion, q
