@@ -39,6 +39,7 @@ INK_RADIUS = 0.3e-3
 """[m] ink within this in-plane distance of a stroke end counts as on the stroke (the path error budget)."""
 
 _CHECK_SPACING = 2e-4  # [m] samples of a candidate checked against the clearance rule
+_CHECK_SAMPLES = 20_000  # at most this many samples per candidate (a 4 m hop at 0.2 mm)
 
 
 def _radii(verts: list[np.ndarray], caps: list[float]) -> list[float]:
@@ -73,7 +74,9 @@ def _chain(verts: list[np.ndarray], caps: list[float]) -> PathChain:
 
 
 def _valid(path: PathChain, normal: np.ndarray, anchors: list[np.ndarray], lift: float) -> bool:
-    pts = np.vstack([sample(seg, _CHECK_SPACING) for seg in path.segments])
+    # At most _CHECK_SAMPLES points however long the hop (a hop far out of reach is refused by the preflight later).
+    spacing = max(_CHECK_SPACING, float(path.length) / _CHECK_SAMPLES)
+    pts = np.vstack([sample(seg, spacing) for seg in path.segments])
     deficit, stray = clearance_deficit(pts, normal, anchors, lift, INK_RADIUS)
     return bool(deficit.max() <= 1e-9 and not stray.any())
 

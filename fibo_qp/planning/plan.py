@@ -78,6 +78,8 @@ def build_plan(
         corner_tolerance: Round a stroke's corners by tangent arcs within this distance [m] of them (0: never).
         corner_max_angle: Only corners turning by at most this angle [rad] are rounded.
     """
+    if _far(strokes, p_home):  # out of any arm's reach: the preflight refuses it, without geometry at 1e8 m scales
+        blend_hops, corner_tolerance = False, 0.0
     if blend_hops:
         return blended_plan(strokes, normal, lift, p_home, tangent_tolerance, corner_tolerance, corner_max_angle)
     up = lift * np.asarray(normal, dtype=float)
@@ -96,6 +98,12 @@ def build_plan(
     if np.linalg.norm(here - p_home) > 1e-9:
         moves.append(MoveSpec("home", Line(here, np.asarray(p_home, dtype=float))))
     return moves
+
+
+def _far(strokes: list, p_home: np.ndarray) -> bool:
+    """Whether a stroke end lies farther than :data:`MAX_PATH_LENGTH` from home."""
+    ends = [p for ws in strokes for p in (ws.segments[0].point(0.0), ws.segments[-1].point(1.0))]
+    return any(not float(np.linalg.norm(p - p_home)) <= MAX_PATH_LENGTH for p in ends)
 
 
 @dataclass
