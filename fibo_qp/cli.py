@@ -21,7 +21,7 @@ from fibo_qp.errors import FiboQPError
 
 EXIT_OK, EXIT_VIOLATION = 0, 1  # and EXIT_BAD_INPUT = 2, a usage error or bad input
 EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143  # 128 + SIGINT, 128 + SIGTERM
-COMMANDS = ("draw", "run", "plan", "config", "bench", "letters")
+COMMANDS = ("draw", "run", "sweep", "plan", "config", "bench", "letters")
 
 
 class Terminated(BaseException):
