@@ -365,8 +365,10 @@ def test_report_says_solver_which_moves_were_lengthened_and_where_a_violation_is
     )
     report = json.loads((out / "report.json").read_text())
     assert report["solver"] == "daqp"
-    (violation,) = report["violations"]
-    assert violation.startswith("path error") and "at t = " in violation and "letter 'X' stroke 0, DRAW" in violation
+    # The strict budget also makes the ink radius of the clearance rule 1 nm: the lowering's last ticks count as
+    # stray ink too. The path-error violation is the one this test reads.
+    (violation,) = [v for v in report["violations"] if v.startswith("path error")]
+    assert "at t = " in violation and "letter 'X' stroke 0, DRAW" in violation
     assert "tracker.kp" in violation and "report.max_path_error_mm" in violation
     assert f"violation: {violation}" in printed
     trace = read_trace(out / "trace.csv")
