@@ -20,7 +20,6 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -28,12 +27,12 @@ import numpy as np
 from fibo_qp.errors import FiboQPError, ReachabilityError
 from fibo_qp.kinematics.analytic import AnalyticKinematics
 from fibo_qp.limits import JointLimits
-from fibo_qp.messages import TaskState
 from fibo_qp.paths.chain import TANGENT_TOLERANCE
 from fibo_qp.paths.segments import Line
 from fibo_qp.planning.blended import blended_plan, draw_moves
 from fibo_qp.planning.reach import Overshoot, farthest_out
 from fibo_qp.planning.spec import KINDS, MoveSpec
+from fibo_qp.planning.timed_move import TimedMove
 from fibo_qp.robot import Robot
 from fibo_qp.timing.linear import JointPathSamples, TimingSettings, path_grid, sample_joint_path, time_samples
 from fibo_qp.trajectory.moves import LinearMove, PathLike, TrajectoryError
@@ -104,77 +103,6 @@ def _far(strokes: list, p_home: np.ndarray) -> bool:
     """Whether a stroke end lies farther than :data:`MAX_PATH_LENGTH` from home."""
     ends = [p for ws in strokes for p in (ws.segments[0].point(0.0), ws.segments[-1].point(1.0))]
     return any(not float(np.linalg.norm(p - p_home)) <= MAX_PATH_LENGTH for p in ends)
-
-
-@dataclass
-class TimedMove:
-    """A :class:`MoveSpec` with its motion profile and its joint configurations at both ends.
-
-    Attributes:
-        move: The geometric move.
-        motion: The generator's move (a :class:`~fibo_qp.trajectory.moves.LinearMove`).
-        q_start: Joint configuration at the first via point [rad] (from the IPK used to time it).
-        q_end: Joint configuration at the last via point [rad]; joint-space proximity compares against it.
-    """
-
-    move: MoveSpec
-    motion: LinearMove
-    q_start: np.ndarray
-    q_end: np.ndarray
-
-    @property
-    def kind(self) -> str:
-        return self.move.kind
-
-    @property
-    def letter(self) -> str:
-        return self.move.letter
-
-    @property
-    def stroke(self) -> int:
-        return self.move.stroke
-
-    @property
-    def pen_down(self) -> bool:
-        return self.move.pen_down
-
-    @property
-    def start(self) -> np.ndarray:
-        return self.move.start
-
-    @property
-    def end(self) -> np.ndarray:
-        return self.move.end
-
-    @property
-    def duration(self) -> float:
-        """The move's duration T [s]."""
-        return self.motion.duration
-
-    @property
-    def requested_duration(self) -> float | None:
-        """The duration asked for [s] (None: as fast as the limits allow)."""
-        return self.motion.requested_duration
-
-    @property
-    def lengthened(self) -> bool:
-        """True when the limits needed longer than the requested duration."""
-        return self.motion.lengthened
-
-    reached_in_joint_space = False
-    """The pen moves: its end is judged in task space (or in joint space if the config asks)."""
-
-    def reference(self, tau: float) -> TaskState:
-        """The generator's pen reference at ``tau`` [s] since the move started."""
-        return self.motion.reference(tau)
-
-    def pen_axis(self, tau: float) -> np.ndarray | None:
-        """No axis target of its own: the IK keeps the one it holds (the canvas normal, if any)."""
-        return None
-
-    def joint_reference(self, tau: float) -> None:
-        """None: the IK maps the pen reference."""
-        return None
 
 
 def _describe(move: MoveSpec) -> str:
