@@ -83,3 +83,8 @@ class Box:
         """(A, D) [1/s²] for α̇ ≤ ``v`` [1/s]."""
         x = v * v
         return min([u - b * x for u, b in self._up]), min([u - b * x for u, b in self._down])
+
+    def one(self, v: float, up: bool) -> float:
+        """A (``up``) or D [1/s²] for α̇ ≤ ``v`` [1/s]: :meth:`acc`'s one, for a bisection that needs only it."""
+        x = v * v
+        return min([u - b * x for u, b in (self._up if up else self._down)])

@@ -170,23 +170,25 @@ def fastest_velocity(s: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray,
     with np.errstate(divide="ignore", invalid="ignore"):
         keep = np.where(g < 0, 2.0 * ds[:, None] * al_hi[:-1] / -np.where(g < 0, g, -1.0), np.inf).min(axis=1)
     mvc[:-1] = np.minimum(mvc[:-1], keep)
-    top = np.empty(n + 1)  # largest x from which the move can still stop at the end
-    top[n] = 0.0
     slope = 1.0 + 2.0 * ds[:, None] * be_lo[:-1]  # (N, m)
-    off = 2.0 * ds[:, None] * al_lo[:-1]
     pos = slope > 0
-    inv = np.where(pos, 1.0 / np.where(pos, slope, 1.0), 0.0)
+    # Rows with slope <= 0 bound nothing: -inf offsets make them inf below, as the lines they are not.
+    off = np.where(pos, 2.0 * ds[:, None] * al_lo[:-1], -np.inf).tolist()
+    inv = np.where(pos, 1.0 / np.where(pos, slope, 1.0), 1.0).tolist()
+    # The two passes step one grid point at a time on a few lines each: Python floats (the same IEEE operations as
+    # numpy's, without its per-call cost).
+    top = [0.0] * (n + 1)  # largest x from which the move can still stop at the end
+    caps, steps = mvc.tolist(), ds.tolist()
     for k in range(n - 1, -1, -1):
-        with np.errstate(invalid="ignore"):
-            r = np.where(pos[k], (top[k + 1] - off[k]) * inv[k], np.inf)
-        top[k] = max(0.0, min(mvc[k], float(r.min())))
-    x = np.empty(n + 1)
-    x[0] = 0.0
-    for k in range(n):
-        u = min(float((al_hi[k] + be_hi[k] * x[k]).min()), (top[k + 1] - x[k]) / (2.0 * ds[k]))
-        x[k + 1] = min(max(x[k] + 2.0 * ds[k] * u, 0.0), top[k + 1])
+        t = top[k + 1]
+        top[k] = max(0.0, min(caps[k], min([(t - o) * i for o, i in zip(off[k], inv[k], strict=True)])))
+    x = [0.0] * (n + 1)
+    for k, (lo_k, slope_k) in enumerate(zip(al_hi[:-1].tolist(), be_hi[:-1].tolist(), strict=True)):
+        xk, d = x[k], steps[k]
+        u = min(min([a + b * xk for a, b in zip(lo_k, slope_k, strict=True)]), (top[k + 1] - xk) / (2.0 * d))
+        x[k + 1] = min(max(xk + 2.0 * d * u, 0.0), top[k + 1])
     x[n] = 0.0
-    return x
+    return np.array(x)
 
 
 def usage(

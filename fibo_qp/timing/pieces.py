@@ -27,7 +27,9 @@ long has a Ruckig profile (the change, then a cruise at the end velocity); a pie
 velocities lowered by 1 % and the passes run again.
 
 **V of a piece:** of a few candidates in [max(v_j, v_{j+1}), V_top], the one whose Ruckig profile is shortest (a
-higher V cruises faster but leaves less α̈).
+higher V cruises faster but leaves less α̈). A candidate whose A(V) or D(V) leaves the piece shorter than the
+least distance of its velocity change is not handed to Ruckig, which would find no profile (and throw: most of the
+time such a try costs).
 """
 
 from __future__ import annotations
@@ -52,6 +54,7 @@ _TINY = TINY  # path parameter: shorter intervals are join pairs, shorter pieces
 _GAIN = 1e-4  # [s] a cut is kept, or dropped, when that saves more than this
 _LOWER = 0.99  # factor on the join velocities of a piece Ruckig rejects
 _RETRIES = 40
+_SURE = 1e-6  # a change this much (relative) longer than its piece is surely one Ruckig finds no profile for
 
 
 @dataclass(frozen=True)
@@ -97,8 +100,7 @@ def _reach(box: Box, v_from: float, v_cap: float, length: float, jerk: float, up
     """
 
     def ok(w: float) -> bool:
-        acc, dec = box.acc(w)
-        return change_distance(v_from, w, acc if up else dec, jerk) <= length
+        return change_distance(v_from, w, box.one(w, up), jerk) <= length
 
     if ok(v_cap):
         return v_cap
@@ -167,6 +169,8 @@ class _Planner:
                 acc, dec = box.acc(v)
                 if v <= 0.0 or acc <= 0.0 or dec <= 0.0:
                     continue
+                if change_distance(v0, v1, acc if v1 > v0 else dec, self.jerk) > (s1 - s0) * (1.0 + _SURE):
+                    continue  # too short for the change at these limits: Ruckig would find no profile (and throw)
                 lim = PieceLimits(v, acc, dec, self.jerk)
                 t = piece_duration(s0, s1, v0, v1, lim)
                 if t is not None and (best is None or t < best[0]):
