@@ -141,15 +141,6 @@ def cmd_draw(args: argparse.Namespace) -> int:
         from fibo_qp.viz.gl import video_unavailable
 
         no_video = video_unavailable()
-    elif not args.viewer:
-        from fibo_qp.viz.gl import import_mujoco_without_gl
-
-        import_mujoco_without_gl()
-    from fibo_qp.api import run_job  # MuJoCo comes with it: after MUJOCO_GL is settled
-    from fibo_qp.planning.labjob import prepare_file
-    from fibo_qp.planning.prepare import prepare
-    from fibo_qp.viz.terminal import Progress, print_report
-
     if args.command == "run" and not args.plan.is_file():
         return _fail(f"{args.plan}: no such via-point file")
     if args.command == "draw" and args.svg is not None and args.text is not None:
@@ -159,10 +150,19 @@ def cmd_draw(args: argparse.Namespace) -> int:
     video = args.video and no_video is None
     with contextlib.ExitStack() as stack:
         worker = None
-        if not args.no_pictures:  # started first: its imports overlap the planning and the simulation
+        if not args.no_pictures:  # started first: its imports overlap the others, the planning and the simulation
             from fibo_qp.viz.worker import PictureWorker
 
             worker = stack.enter_context(PictureWorker())
+        if not args.video and not args.viewer:
+            from fibo_qp.viz.gl import import_mujoco_without_gl
+
+            import_mujoco_without_gl()
+        from fibo_qp.api import run_job  # MuJoCo comes with it: after MUJOCO_GL is settled
+        from fibo_qp.planning.labjob import prepare_file
+        from fibo_qp.planning.prepare import prepare
+        from fibo_qp.viz.terminal import Progress, print_report
+
         if args.command == "run":
             job = prepare_file(args.plan, args.config, overrides)
         elif args.svg is not None:
@@ -175,6 +175,8 @@ def cmd_draw(args: argparse.Namespace) -> int:
             from fibo_qp.viz.terminal import fit_line
 
             print(fit_line(job.report_extras["fit"]))
+        if worker is not None:  # the other picture's process: its imports overlap the simulation
+            worker.start_second()
         with Progress(total=sum(m.duration for m in job.moves), label=f"drawing {job.text!r}") as bar:
             drawing = run_job(job, progress=bar.update)
 

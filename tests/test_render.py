@@ -11,7 +11,7 @@ from matplotlib.image import imread
 from synthetic_run import CANVAS, LINE_AND_ARC, glyph_strokes, write_run
 
 from fibo_qp.analysis.ink import ink_mask
-from fibo_qp.analysis.metrics import point_to_polyline
+from fibo_qp.analysis.nearest import point_to_polyline
 from fibo_qp.record.trace import Trace, TraceFormatError, read_trace
 from fibo_qp.robot import Robot
 from fibo_qp.strokes import Strokes

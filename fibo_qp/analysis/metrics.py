@@ -30,6 +30,7 @@ import numpy as np
 
 from fibo_qp.analysis.clearance import clearance_deficit
 from fibo_qp.analysis.ink import runs
+from fibo_qp.analysis.nearest import distance_to_polylines
 from fibo_qp.canvas import Canvas
 from fibo_qp.record.trace import Trace
 from fibo_qp.strokes import Strokes
@@ -58,22 +59,6 @@ class ReportLimits:
     max_pen_axis_error_deg: float = 2.0
 
 
-def point_to_polyline(points: np.ndarray, polyline: np.ndarray) -> np.ndarray:
-    """Distance [same unit] from each of ``points`` (k, d) to the polyline through ``polyline`` (m, d)."""
-    if len(polyline) == 1:
-        return np.linalg.norm(points - polyline[0], axis=1)
-    a, b = polyline[:-1], polyline[1:]  # (m-1, d)
-    ab = b - a
-    ab2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
-    best = np.full(len(points), np.inf)
-    for start in range(0, len(points), 512):  # chunks bound the (chunk, m-1, d) temporary
-        p = points[start : start + 512, None, :]
-        s = np.clip(np.einsum("kij,ij->ki", p - a, ab) / ab2, 0.0, 1.0)
-        d = np.linalg.norm(p - (a + s[..., None] * ab), axis=2)
-        best[start : start + 512] = d.min(axis=1)
-    return best
-
-
 def path_errors(trace: Trace, strokes: Strokes) -> np.ndarray:
     """In-plane path error [m] at every pen-down tick, in trace order (see the module docstring)."""
     down = np.flatnonzero(trace.state == "DRAW")
@@ -86,7 +71,7 @@ def path_errors(trace: Trace, strokes: Strokes) -> np.ndarray:
         sel = (trace.letter[down] == s.letter) & (trace.stroke[down] == s.stroke)
         if np.any(sel):
             line = canvas.to_plane(s.points)
-            err[sel] = np.minimum(err[sel], point_to_polyline(plane[sel], line))
+            err[sel] = np.minimum(err[sel], distance_to_polylines(plane[sel], [line]))
     return err
 
 

@@ -21,7 +21,7 @@ from matplotlib.lines import Line2D
 from matplotlib.ticker import MaxNLocator
 
 from fibo_qp.analysis.ink import ink_mask, runs
-from fibo_qp.analysis.metrics import point_to_polyline
+from fibo_qp.analysis.nearest import distance_to_polylines
 from fibo_qp.record.trace import Trace
 from fibo_qp.strokes import Strokes
 from fibo_qp.viz.figure import DPI, RED, add_axes, decimate, figure, label_letters, letter_spans, time_grid
@@ -44,35 +44,6 @@ def path_errors(points: np.ndarray, strokes: Strokes) -> np.ndarray:
     canvas = strokes.canvas
     lines = [canvas.to_plane(s.points) for s in strokes.strokes]
     return distance_to_polylines(canvas.to_plane(points), lines)
-
-
-def distance_to_polylines(points: np.ndarray, lines: list[np.ndarray], chunk: int = 32) -> np.ndarray:
-    """Distance from each of ``points`` (k, 2) to the nearest of the polylines ``lines`` [(m, 2)], exactly, without
-    measuring every point against every segment.
-
-    The polylines are cut into pieces of ``chunk`` segments. A point's distance to a piece is at least its distance
-    to the piece's bounding box and at most its distance to the piece's first vertex; only the pieces whose lower
-    bound is within the least upper bound can hold the nearest point, and only those are measured.
-    """
-    pieces = [line[i : i + chunk + 1] for line in lines for i in range(0, max(len(line) - 1, 1), chunk)]
-    out = np.full(len(points), np.inf)
-    if not pieces or not len(points):
-        return out
-    lo = np.array([p.min(axis=0) for p in pieces])  # (c, 2)
-    hi = np.array([p.max(axis=0) for p in pieces])
-    first = np.array([p[0] for p in pieces])
-    for start in range(0, len(points), 1024):  # blocks bound the (block, c, 2) temporaries
-        pts = points[start : start + 1024]
-        gap = np.maximum(np.maximum(lo[None] - pts[:, None], pts[:, None] - hi[None]), 0.0)  # (b, c, 2)
-        lower = np.hypot(gap[..., 0], gap[..., 1])
-        to_first = pts[:, None] - first[None]
-        upper = np.hypot(to_first[..., 0], to_first[..., 1]).min(axis=1)  # (b,)
-        candidates = lower <= upper[:, None] + 1e-12
-        block = out[start : start + 1024]  # a view: written in place
-        for c in np.flatnonzero(candidates.any(axis=0)):
-            sel = np.flatnonzero(candidates[:, c])
-            block[sel] = np.minimum(block[sel], point_to_polyline(pts[sel], pieces[c]))
-    return out
 
 
 def error_colormap(vmax: float, budget: float) -> LinearSegmentedColormap:

@@ -1,11 +1,13 @@
-"""The two PNGs drawn in a process of their own, so that their cost overlaps the rest of a run.
+"""The two PNGs drawn in processes of their own, one each, so that their cost overlaps the rest of a run.
 
-``fibo-qp draw`` starts a :class:`PictureWorker` before it plans: the worker imports matplotlib and
-:mod:`fibo_qp.viz.render` while the run plans and simulates; :meth:`Drawing.save <fibo_qp.api.Drawing.save>` then
-hands it the trace and the strokes, writes ``trace.csv``, ``strokes.json`` and ``report.json`` meanwhile, and waits
-for ``drawing.png`` and ``plots.png`` before it moves the outputs in. The pictures are the same files
-:func:`~fibo_qp.viz.render.render_drawing` and :func:`~fibo_qp.viz.render.render_plots` write in-process. The worker
-is a fresh interpreter (``spawn``): nothing of the parent's state, threads or GL context is copied into it.
+``fibo-qp draw`` starts a :class:`PictureWorker` first thing: its process for ``plots.png`` (the larger picture)
+imports matplotlib and :mod:`fibo_qp.viz.render` while the run imports the rest and plans. Once the plan is made,
+:meth:`PictureWorker.start_second` starts the process for ``drawing.png``, whose imports then overlap the simulation
+(the first process waits by then). :meth:`Drawing.save <fibo_qp.api.Drawing.save>` hands both the trace and the
+strokes, writes ``trace.csv``, ``strokes.json`` and ``report.json`` meanwhile, and waits for the two pictures, drawn
+side by side, before it moves the outputs in. The pictures are the same files
+:func:`~fibo_qp.viz.render.render_drawing` and :func:`~fibo_qp.viz.render.render_plots` write in-process. Each
+worker is a fresh interpreter (``spawn``): nothing of the parent's state, threads or GL context is copied into it.
 """
 
 from __future__ import annotations
@@ -17,13 +19,15 @@ from typing import Any
 
 from fibo_qp.errors import FiboQPError
 
+PICTURES = ("plots.png", "drawing.png")  # one process each, started in this order
+
 
 class PictureError(FiboQPError):
-    """The picture worker failed or died; the message says how."""
+    """A picture worker failed or died; the message says how."""
 
 
-def _serve(conn: Any) -> None:
-    """The worker: import the renderer, then draw the pictures of one run."""
+def _serve(conn: Any, name: str) -> None:
+    """A worker: import the renderer, then draw the picture ``name`` of one run."""
     from fibo_qp.viz.render import render_drawing, render_plots
 
     try:
@@ -31,56 +35,85 @@ def _serve(conn: Any) -> None:
     except EOFError:  # the run ended (failed, or was killed) before it had pictures to draw
         return
     try:
-        render_drawing(trace, strokes, Path(folder) / "drawing.png", report)
-        render_plots(trace, strokes, Path(folder) / "plots.png", report, pen_axis)
+        if name == "plots.png":
+            render_plots(trace, strokes, Path(folder) / name, report, pen_axis)
+        else:
+            render_drawing(trace, strokes, Path(folder) / name, report)
     except Exception as exc:  # reported to the parent, which raises it as its own error
         conn.send(f"{type(exc).__name__}: {exc}")
     else:
         conn.send("ok")
 
 
-class PictureWorker:
-    """A process that draws one run's ``drawing.png`` and ``plots.png`` (module docstring).
+class _Process:
+    """One worker process and the parent's end of its pipe."""
 
-    Use it as a context manager (it is stopped on exit), :meth:`submit` the run, then :meth:`wait`.
+    def __init__(self, name: str) -> None:
+        context = multiprocessing.get_context("spawn")
+        self.name = name
+        self.conn, child = context.Pipe()
+        self.process = context.Process(target=_serve, args=(child, name), daemon=True, name=f"fibo-qp {name}")
+        self.process.start()
+        child.close()
+        self.done = False
+
+    def submit(self, job: tuple[Any, ...]) -> None:
+        try:
+            self.conn.send(job)
+        except OSError:  # the worker is gone (its import failed, or it was killed): wait() says so
+            pass
+
+    def wait(self) -> str | None:
+        """None once the picture is written, else why not."""
+        try:
+            answer = self.conn.recv()
+        except (EOFError, OSError):
+            answer = f"the picture process ended (exit code {self.process.exitcode})"
+        self.done = answer == "ok"
+        return None if self.done else f"{self.name}: {answer}"
+
+    def close(self) -> None:
+        if not self.done:
+            self.process.terminate()
+        self.process.join()
+        self.conn.close()
+
+
+class PictureWorker:
+    """The processes that draw one run's ``plots.png`` and ``drawing.png`` (module docstring).
+
+    Use it as a context manager (the processes are stopped on exit), :meth:`submit` the run, then :meth:`wait`.
     """
 
     def __init__(self) -> None:
-        context = multiprocessing.get_context("spawn")
-        self._conn, child = context.Pipe()
-        self._process = context.Process(target=_serve, args=(child,), daemon=True, name="fibo-qp pictures")
-        self._process.start()
-        child.close()
-        self._done = False
+        self._processes = [_Process(PICTURES[0])]
+
+    def start_second(self) -> None:
+        """Start the process for the second picture now (else :meth:`submit` does), e.g. once the plan is made."""
+        if len(self._processes) < len(PICTURES):
+            self._processes.append(_Process(PICTURES[len(self._processes)]))
 
     def submit(self, trace: Any, strokes: Any, folder: Path, report: Any = None, pen_axis: Any = None) -> None:
         """Start drawing the pictures of ``trace`` and ``strokes`` into ``folder`` (a dead worker: see :meth:`wait`);
         ``report`` and ``pen_axis`` as :func:`~fibo_qp.viz.render.render_plots` takes them."""
-        try:
-            self._conn.send((trace, strokes, str(folder), report, pen_axis))
-        except OSError:  # the worker is gone (its import failed, or it was killed): wait() says so
-            pass
+        self.start_second()
+        for process in self._processes:
+            process.submit((trace, strokes, str(folder), report, pen_axis))
 
     def wait(self) -> None:
         """Wait until both pictures are written.
 
         Raises:
-            PictureError: The worker failed (its error) or died.
+            PictureError: A worker failed (its error) or died.
         """
-        try:
-            answer = self._conn.recv()
-        except (EOFError, OSError):
-            answer = f"the picture process ended (exit code {self._process.exitcode})"
-        self._done = answer == "ok"
-        if not self._done:
-            raise PictureError(f"drawing.png, plots.png: {answer}")
+        errors = [e for e in (p.wait() for p in self._processes) if e is not None]
+        if errors:
+            raise PictureError("; ".join(errors))
 
     def close(self) -> None:
-        """Stop the worker: at once unless it has finished (the run failed before or while it drew)."""
-        if not self._done:
-            self._process.terminate()
-        self._process.join()
-        self._conn.close()
+        """Stop the workers: at once unless they have finished (the run failed before or while they drew)."""
+        for process in self._processes:
+            process.close()
 
     def __enter__(self) -> PictureWorker:
         return self
