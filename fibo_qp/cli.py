@@ -175,8 +175,8 @@ def cmd_draw(args: argparse.Namespace) -> int:
             from fibo_qp.viz.terminal import fit_line
 
             print(fit_line(job.report_extras["fit"]))
-        if worker is not None:  # the other picture's process: its imports overlap the simulation
-            worker.start_second()
+        if worker is not None:  # the second picture's imports and the first's layout overlap the simulation
+            worker.planned(job.robot.joint_names, job.config["ik"]["axis_cost"] > 0, job.text)
         with Progress(total=sum(m.duration for m in job.moves), label=f"drawing {job.text!r}") as bar:
             drawing = run_job(job, progress=bar.update)
 

@@ -59,10 +59,14 @@ def test_no_pictures_writes_the_rest_and_removes_old_pictures(tmp_path: Path) ->
     assert written == ["report.json", "strokes.json", "trace.csv"]
 
 
-def test_worker_pictures_are_the_in_process_ones(tmp_path: Path) -> None:
+@pytest.mark.parametrize("planned", [False, True])
+def test_worker_pictures_are_the_in_process_ones(planned: bool, tmp_path: Path) -> None:
     drawing = fibo_qp.draw("I")
     here = drawing.save(tmp_path / "here")
     with PictureWorker() as worker:
+        if planned:  # as fibo-qp draw does: plots.png laid out in its worker before the trace is sent
+            job = drawing.job
+            worker.planned(job.robot.joint_names, job.config["ik"]["axis_cost"] > 0, job.text)
         there = drawing.save(tmp_path / "there", picture_worker=worker)
     for name in ("drawing.png", "plots.png", "trace.csv", "report.json"):
         assert (here / name).read_bytes() == (there / name).read_bytes(), name

@@ -16,6 +16,7 @@ from fibo_qp.record.trace import Trace, TraceFormatError, read_trace
 from fibo_qp.robot import Robot
 from fibo_qp.strokes import Strokes
 from fibo_qp.viz.figure import decimate, letter_spans
+from fibo_qp.viz.plots_layout import plots_layout
 from fibo_qp.viz.render import DPI, drawing_figure, path_errors, plots_figure, render_drawing, render_plots
 
 
@@ -166,6 +167,19 @@ def test_plots_show_acceleration_range_axis_and_faults(run: tuple[Path, Path], l
         assert any(np.allclose(line.get_xdata(), fault_at, atol=0.011) for line in ax.lines)
     assert any("FAULT" in t.get_text() for ax in fig.axes for t in ax.texts)
     assert len(plots_figure(trace, strokes).axes) == len(fig.axes) - 1  # no pen-axis error given: no such panel
+
+
+def test_plots_on_a_layout_made_beforehand_are_the_same_picture(run: tuple[Path, Path], tmp_path: Path) -> None:
+    trace, strokes = read_trace(run[0]), Strokes.read(run[1])
+    axis = np.where(trace.pen_down, 0.5 + 0.1 * np.sin(trace.t), np.nan)  # [deg]
+    report = {"budgets": {"max_pen_axis_error_deg": 2.0}}
+    one_go = render_plots(trace, strokes, tmp_path / "one_go.png", report, axis)
+    layout = plots_layout(trace.joint_names, True, strokes.text)
+    laid_out = render_plots(trace, strokes, tmp_path / "laid_out.png", report, axis, layout)
+    assert one_go.read_bytes() == laid_out.read_bytes()
+    other = plots_layout(trace.joint_names, False, strokes.text)  # made for no pen-axis panel: not used
+    fig = plots_figure(trace, strokes, report, axis, other)
+    assert fig is not other.fig and len(fig.axes) == len(other.fig.axes) + 1
 
 
 def test_pictures_are_written_and_not_blank(run: tuple[Path, Path], tmp_path: Path) -> None:

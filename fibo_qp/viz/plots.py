@@ -22,7 +22,8 @@ from fibo_qp.analysis.ink import runs
 from fibo_qp.analysis.metrics import AT_LIMIT
 from fibo_qp.record.trace import Trace
 from fibo_qp.strokes import Strokes
-from fibo_qp.viz.figure import DPI, RED, add_axes, decimate, fault_moments, figure, label_letters, time_grid
+from fibo_qp.viz.figure import RED, decimate, fault_moments, label_letters, time_grid
+from fibo_qp.viz.plots_layout import PlotsLayout, plots_layout
 
 STATE_COLORS = ["C0", "C1", "C2", "C4", "C5", "C6", "C7", "C8", "C9"]  # no red: red marks limits and faults
 
@@ -47,6 +48,7 @@ def plots_figure(
     strokes: Strokes,
     report: Mapping[str, Any] | None = None,
     pen_axis_deg: np.ndarray | None = None,
+    layout: PlotsLayout | None = None,
 ) -> Figure:
     """The figure of :func:`render_plots`.
 
@@ -56,42 +58,25 @@ def plots_figure(
         report: The run's ``report.json``, if at hand: faults and push window, the pen-axis budget.
         pen_axis_deg: Angle between the pen axis and the canvas normal at each tick [deg], shape (T,) (NaN where
             not computed), for an arm that holds its pen's axis; None for no such panel.
+        layout: The figure without data, built beforehand (:func:`~fibo_qp.viz.plots_layout.plots_layout`); used
+            when it was built for these joints, pen-axis panel and text, and not used again.
     """
-    n = len(trace.joint_names)
     limits = strokes.joints.select(trace.joint_names)
     t = trace.t
     t0, t1 = float(t[0]), float(t[-1])
-    has_axis = pen_axis_deg is not None
-    row_h, wide_h = (1.55, 1.45) if n <= 3 else (1.2, 1.3)
-    wide = 3 + has_axis
-    left, right, mid, top, gap, below_joints, bottom = 0.95, 0.25, 1.0, 0.95, 0.22, 0.62, 0.85
-    col_w, full_w = (12.0 - left - right - mid) / 2, 12.0 - left - right
-    height = bottom + 0.45 + wide * (wide_h + gap) + n * (row_h + gap) + below_joints + top
-    fig = figure(12.0, height)
-    columns, full_columns = int(col_w * DPI), int(full_w * DPI)
-    y = height - top
-    vel, acc = [], []
-    for _ in range(n):
-        y -= row_h
-        vel.append(add_axes(fig, left, y, col_w, row_h))
-        acc.append(add_axes(fig, left + col_w + mid, y, col_w, row_h, ylabel_at=0.48))
-        y -= gap
-    y -= below_joints
-    full = []
-    for _ in range(wide):
-        y -= wide_h
-        full.append(add_axes(fig, left, y, full_w, wide_h))
-        y -= gap
-    ax_s = add_axes(fig, left, bottom, full_w, 0.45)
-    time_axes = [*vel, *acc, *full, ax_s]
+    key = (tuple(trace.joint_names), pen_axis_deg is not None, strokes.text)
+    if layout is None or layout.key != key:
+        layout = plots_layout(list(trace.joint_names), pen_axis_deg is not None, strokes.text)
+    fig, vel, acc, full, ax_s = layout.fig, layout.vel, layout.acc, layout.full, layout.state
+    n, height, columns, full_columns = len(vel), layout.height, layout.columns, layout.full_columns
+    time_axes = layout.time_axes
     ticks = MaxNLocator(nbins=10).tick_values(t0, t1)
     for ax in time_axes:
         ax.set_xlim(t0, t1)
         time_grid(ax, ticks, labels=ax in (vel[-1], acc[-1], ax_s))
-        ax.yaxis.set_major_locator(MaxNLocator(nbins=4, steps=[1, 2, 2.5, 5, 10]))
 
     ddq_ref, ddq = np.gradient(trace.dq_ref, t, axis=0), np.gradient(trace.dq, t, axis=0)
-    for j, name in enumerate(trace.joint_names):
+    for j in range(n):
         ax, lim = vel[j], float(limits.velocity_limit[j])
         at_limit = np.abs(trace.dq_cmd[:, j]) >= lim * (1.0 - AT_LIMIT)
         over = np.abs(trace.dq[:, j]) > lim
@@ -111,7 +96,6 @@ def plots_figure(
         )
         top_v = max(1.3 * lim, 1.05 * float(np.abs(trace.dq[:, j]).max()))
         ax.set_ylim(-top_v, top_v)
-        ax.set_ylabel(f"{name}\n[rad/s]")
 
         ax, alim = acc[j], float(limits.acceleration_limit[j])
         _line(ax, t, ddq[:, j], columns, color="C0", lw=0.7, alpha=0.6)
@@ -125,7 +109,6 @@ def plots_figure(
             peak > 1.02 * alim,
         )
         ax.set_ylim(-1.4 * alim, 1.4 * alim)
-        ax.set_ylabel(f"{name}\n[rad/s\u00b2]")
 
     ax_r, ax_q, ax_p = full[0], full[1], full[2]
     use = 100.0 * (trace.q - limits.q_lower) / (limits.q_upper - limits.q_lower)
@@ -138,14 +121,11 @@ def plots_figure(
     )
     _note(ax_r, f"range used: {span}", bool((use <= 0.5).any() or (use >= 99.5).any()))
     ax_r.set_ylim(-8.0, 108.0)
-    ax_r.set_ylabel("joint range\nuse [%]")
     ax_r.legend(loc="upper left", fontsize=7, ncol=n, frameon=False)
     for j, name in enumerate(trace.joint_names):
         _line(ax_q, t, 1000.0 * np.abs(trace.q_ref[:, j] - trace.q[:, j]), full_columns, lw=1.0, label=name)
-    ax_q.set_ylabel("|q_ref \u2212 q|\n[mrad]")
     _note(ax_q, "joint tracking error (colours as in the range panel)", False)
     _line(ax_p, t, 1000.0 * np.linalg.norm(trace.p - trace.p_ref, axis=1), full_columns, color="C2", lw=1.0)
-    ax_p.set_ylabel("pen error\n|p \u2212 p_ref| [mm]")
     if pen_axis_deg is not None:
         ax_a = full[3]
         _line(ax_a, t, pen_axis_deg, full_columns, color="C4", lw=1.0)
@@ -155,7 +135,6 @@ def plots_figure(
             ax_a.axhline(budget, color=RED, lw=0.9, ls=":")
             ax_a.set_ylim(0.0, max(1.15 * worst, 1.2 * budget))
         _note(ax_a, f"pen axis off the normal while drawing: at most {worst:.2f} deg", worst > budget)
-        ax_a.set_ylabel("pen axis\nerror [deg]")
     for ax in full:
         ax.set_ylim(bottom=min(ax.get_ylim()[0], 0.0))
 
@@ -192,10 +171,6 @@ def plots_figure(
         ax_s.broken_barh(sel, (0.0, 1.0), color=colors[s], lw=0)
     ax_s.set_ylim(0.0, 1.0)
     label_letters(ax_s, trace, 0.5, va="center", color="white")
-    ax_s.set_yticks([])
-    ax_s.set_ylabel("state\n(letter)", rotation=0, ha="right", va="center")
-    ax_s.yaxis.set_label_coords(-0.1 / full_w, 0.5)
-    ax_s.set_xlabel("time [s]", labelpad=2)
     handles = [Patch(color=colors[s], label=s) for s in states]
     fig.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 0.0), ncol=9, fontsize=8, frameon=False)
 
@@ -216,23 +191,5 @@ def plots_figure(
         ncol=len(legend),
         fontsize=8,
         frameon=False,
-    )
-    fig.text(left / 12.0, 1.0 - (top - 0.12) / height, "velocity", fontsize=9, fontweight="bold", va="bottom")
-    fig.text(
-        (left + col_w + mid) / 12.0,
-        1.0 - (top - 0.12) / height,
-        "acceleration",
-        fontsize=9,
-        fontweight="bold",
-        va="bottom",
-    )
-    fig.text(
-        0.5,
-        1.0 - 0.1 / height,
-        f"\u201c{strokes.text}\u201d \u2014 joint velocity and acceleration, range, "
-        "tracking and scheduler state (grey: pen down)",
-        ha="center",
-        va="top",
-        fontsize=12,
     )
     return fig

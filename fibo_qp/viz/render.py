@@ -22,6 +22,7 @@ from fibo_qp.strokes import Strokes
 from fibo_qp.viz.drawing import drawing_figure, path_errors
 from fibo_qp.viz.figure import DPI, save_png
 from fibo_qp.viz.plots import plots_figure
+from fibo_qp.viz.plots_layout import PlotsLayout
 
 __all__ = ["DPI", "drawing_figure", "path_errors", "plots_figure", "render_drawing", "render_plots"]
 
@@ -49,6 +50,7 @@ def render_plots(
     out_path: str | Path,
     report: Mapping[str, Any] | None = None,
     pen_axis_deg: np.ndarray | None = None,
+    layout: PlotsLayout | None = None,
 ) -> Path:
     """Write ``plots.png``: per joint q̇ [rad/s] and q̈ [rad/s²] against ±limit, range use [%], |q_r − q| [mrad],
     |p − p_ref| [mm], the pen-axis error [deg] when given, the scheduler's state, and the faults' moments.
@@ -60,8 +62,9 @@ def render_plots(
         report: The run's ``report.json`` (faults, push window, budgets), if at hand.
         pen_axis_deg: The pen axis's angle from the canvas normal at each tick [deg], shape (T,), NaN where not
             computed; for an arm that holds its pen's axis.
+        layout: The figure laid out beforehand (:func:`~fibo_qp.viz.plots_layout.plots_layout`), if at hand.
 
     Returns:
         The path written.
     """
-    return save_png(plots_figure(trace, strokes, report, pen_axis_deg), out_path)
+    return save_png(plots_figure(trace, strokes, report, pen_axis_deg, layout), out_path)

@@ -2,12 +2,13 @@
 
 ``fibo-qp draw`` starts a :class:`PictureWorker` first thing: its process for ``plots.png`` (the larger picture)
 imports matplotlib and :mod:`fibo_qp.viz.render` while the run imports the rest and plans. Once the plan is made,
-:meth:`PictureWorker.start_second` starts the process for ``drawing.png``, whose imports then overlap the simulation
-(the first process waits by then). :meth:`Drawing.save <fibo_qp.api.Drawing.save>` hands both the trace and the
-strokes, writes ``trace.csv``, ``strokes.json`` and ``report.json`` meanwhile, and waits for the two pictures, drawn
-side by side, before it moves the outputs in. The pictures are the same files
-:func:`~fibo_qp.viz.render.render_drawing` and :func:`~fibo_qp.viz.render.render_plots` write in-process. Each
-worker is a fresh interpreter (``spawn``): nothing of the parent's state, threads or GL context is copied into it.
+:meth:`PictureWorker.planned` starts the process for ``drawing.png``, whose imports then overlap the simulation, and
+has the first lay ``plots.png`` out meanwhile (:mod:`fibo_qp.viz.plots_layout`). :meth:`Drawing.save
+<fibo_qp.api.Drawing.save>` hands both the trace and the strokes, writes ``trace.csv``, ``strokes.json`` and
+``report.json`` meanwhile, and waits for the two pictures, drawn side by side, before it moves the outputs in. The
+pictures are the same files :func:`~fibo_qp.viz.render.render_drawing` and :func:`~fibo_qp.viz.render.render_plots`
+write in-process. Each worker is a fresh interpreter (``spawn``): nothing of the parent's state, threads or GL
+context is copied into it.
 """
 
 from __future__ import annotations
@@ -27,16 +28,24 @@ class PictureError(FiboQPError):
 
 
 def _serve(conn: Any, name: str) -> None:
-    """A worker: import the renderer, then draw the picture ``name`` of one run."""
+    """A worker: import the renderer, then draw the picture ``name`` of one run (``plots.png``: on the layout it was
+    sent beforehand, if any)."""
     from fibo_qp.viz.render import render_drawing, render_plots
 
+    layout = None
     try:
-        trace, strokes, folder, report, pen_axis = conn.recv()
+        message = conn.recv()
+        if message[0] == "layout":
+            from fibo_qp.viz.plots_layout import plots_layout
+
+            layout = plots_layout(*message[1:])
+            message = conn.recv()
     except EOFError:  # the run ended (failed, or was killed) before it had pictures to draw
         return
+    _, trace, strokes, folder, report, pen_axis = message
     try:
         if name == "plots.png":
-            render_plots(trace, strokes, Path(folder) / name, report, pen_axis)
+            render_plots(trace, strokes, Path(folder) / name, report, pen_axis, layout)
         else:
             render_drawing(trace, strokes, Path(folder) / name, report)
     except Exception as exc:  # reported to the parent, which raises it as its own error
@@ -93,12 +102,24 @@ class PictureWorker:
         if len(self._processes) < len(PICTURES):
             self._processes.append(_Process(PICTURES[len(self._processes)]))
 
+    def planned(self, joint_names: list[str], pen_axis: bool, text: str) -> None:
+        """The plan is made: start the second process, and have the first lay ``plots.png`` out (the part of it that
+        the trace does not change, :mod:`fibo_qp.viz.plots_layout`) while the simulation runs.
+
+        Args:
+            joint_names: The arm's joints, in the trace's order.
+            pen_axis: The pictures will have a pen-axis panel (the arm holds its pen's axis).
+            text: The text drawn (``strokes.json``'s).
+        """
+        self._processes[0].submit(("layout", list(joint_names), bool(pen_axis), text))
+        self.start_second()
+
     def submit(self, trace: Any, strokes: Any, folder: Path, report: Any = None, pen_axis: Any = None) -> None:
         """Start drawing the pictures of ``trace`` and ``strokes`` into ``folder`` (a dead worker: see :meth:`wait`);
         ``report`` and ``pen_axis`` as :func:`~fibo_qp.viz.render.render_plots` takes them."""
         self.start_second()
         for process in self._processes:
-            process.submit((trace, strokes, str(folder), report, pen_axis))
+            process.submit(("draw", trace, strokes, str(folder), report, pen_axis))
 
     def wait(self) -> None:
         """Wait until both pictures are written.
