@@ -153,7 +153,7 @@ def cmd_draw(args: argparse.Namespace) -> int:
         if not args.no_pictures:  # started first: its imports overlap the others, the planning and the simulation
             from fibo_qp.viz.worker import PictureWorker
 
-            worker = stack.enter_context(PictureWorker())
+            worker = stack.enter_context(PictureWorker(later=True))
         if not args.video and not args.viewer:
             from fibo_qp.viz.gl import import_mujoco_without_gl
 

@@ -70,3 +70,14 @@ def test_worker_pictures_are_the_in_process_ones(planned: bool, tmp_path: Path) 
         there = drawing.save(tmp_path / "there", picture_worker=worker)
     for name in ("drawing.png", "plots.png", "trace.csv", "report.json"):
         assert (here / name).read_bytes() == (there / name).read_bytes(), name
+
+
+def test_a_dead_picture_process_is_an_error_that_names_its_picture(tmp_path: Path) -> None:
+    from fibo_qp.viz.worker import PictureError
+
+    drawing = fibo_qp.draw("I")
+    with PictureWorker() as worker:
+        worker._processes[0].process.kill()  # the plots.png process dies before the run is handed over
+        with pytest.raises(PictureError, match=r"plots\.png: the picture process ended"):
+            drawing.save(tmp_path / "out", picture_worker=worker)
+    assert not (tmp_path / "out").exists()  # no half-written outputs

@@ -1,9 +1,9 @@
 """The two PNGs drawn in processes of their own, one each, so that their cost overlaps the rest of a run.
 
-``fibo-qp draw`` starts a :class:`PictureWorker` first thing: its process for ``plots.png`` (the larger picture)
-imports matplotlib and :mod:`fibo_qp.viz.render` while the run imports the rest and plans. Once the plan is made,
-:meth:`PictureWorker.planned` starts the process for ``drawing.png``, whose imports then overlap the simulation, and
-has the first lay ``plots.png`` out meanwhile (:mod:`fibo_qp.viz.plots_layout`). :meth:`Drawing.save
+``fibo-qp draw`` starts a :class:`PictureWorker` (``later=True``) first thing: its process for ``plots.png`` (the
+larger picture) imports matplotlib and :mod:`fibo_qp.viz.render` while the run imports the rest and plans. Once the
+plan is made, :meth:`PictureWorker.planned` starts the process for ``drawing.png``, whose imports then overlap the
+simulation, and has the first lay ``plots.png`` out meanwhile (:mod:`fibo_qp.viz.plots_layout`). :meth:`Drawing.save
 <fibo_qp.api.Drawing.save>` hands both the trace and the strokes, writes ``trace.csv``, ``strokes.json`` and
 ``report.json`` meanwhile, and waits for the two pictures, drawn side by side, before it moves the outputs in. The
 pictures are the same files :func:`~fibo_qp.viz.render.render_drawing` and :func:`~fibo_qp.viz.render.render_plots`
@@ -38,7 +38,10 @@ def _serve(conn: Any, name: str) -> None:
         if message[0] == "layout":
             from fibo_qp.viz.plots_layout import plots_layout
 
-            layout = plots_layout(*message[1:])
+            try:
+                layout = plots_layout(*message[1:])
+            except Exception:  # only a head start: the picture is laid out again below, and its error reported
+                layout = None
             message = conn.recv()
     except EOFError:  # the run ended (failed, or was killed) before it had pictures to draw
         return
@@ -92,10 +95,16 @@ class PictureWorker:
     """The processes that draw one run's ``plots.png`` and ``drawing.png`` (module docstring).
 
     Use it as a context manager (the processes are stopped on exit), :meth:`submit` the run, then :meth:`wait`.
+
+    Args:
+        later: Start the second process only at :meth:`planned` (or :meth:`submit`), so that its imports do not
+            compete with the planning for the CPU (``fibo-qp draw``); by default both start at once.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, later: bool = False) -> None:
         self._processes = [_Process(PICTURES[0])]
+        if not later:
+            self.start_second()
 
     def start_second(self) -> None:
         """Start the process for the second picture now (else :meth:`submit` does), e.g. once the plan is made."""
