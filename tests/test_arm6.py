@@ -192,6 +192,7 @@ def test_fast_objective_with_the_axis_task_equals_minks(ur5e: Robot, fk: Forward
         np.testing.assert_allclose(qp.H, problem.P, rtol=1e-10, atol=1e-12)
         np.testing.assert_allclose(qp.f, problem.q, rtol=1e-10, atol=1e-12)
         v = ik.solve(DT)
+        assert ik.pen_path
         velocity_limited, _ = ik.bounds.active(v * DT)
         limited += velocity_limited
         # [rad/s]; at a velocity bound mink's stacked form lands within ~1e-7 of it

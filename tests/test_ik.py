@@ -199,7 +199,7 @@ def test_fast_step_equals_mink_solve_ik(lab_arm: Robot, fk: ForwardKinematics, d
     for kind in kinds:
         random_case(ik, fk, rng, kind)
         v_fast = ik.solve(DT)
-        assert ik._problem.objective.fallback_tasks == 0  # every task assembled by the fast path
+        assert ik.pen_path  # the pen QP (tests/test_pen_qp.py compares it with the general path)
         v_mink = ik.solve_mink(DT)
         np.testing.assert_allclose(v_fast, v_mink, rtol=0, atol=1e-8, err_msg=kind)
     # The cases did exercise both limits.
@@ -223,6 +223,7 @@ def test_generic_path_equals_mink_solve_ik(lab_arm: Robot, fk: ForwardKinematics
             ik.pen_task.set_position_cost([1.0, 2.0, 0.5])
         ik.set_target(ik.pen_task.transform_target_to_world.wxyz_xyz[4:].copy())  # type: ignore[union-attr]
         v = ik.solve(DT)
+        assert not ik.pen_path
         assert ik._problem.objective.fallback_tasks == 1  # the pen task, by mink's own assembly
         np.testing.assert_allclose(v, ik.solve_mink(DT), rtol=0, atol=1e-8)
 

@@ -177,7 +177,7 @@ def test_project_ik_equals_mink_at_every_step(robot_name: str) -> None:
         a = 3.0 * k * DT  # a 2 cm circle at 6 cm/s
         p = p0 + 0.02 * np.array([math.cos(a) - 1.0, math.sin(a), 0.0])
         point = ours.step(TaskState(p, np.zeros(3)), TaskState(p, np.zeros(3)), DT)
-        assert ours._problem.objective.fallback_tasks == 0  # every task by the fast path
+        assert ours.pen_path  # the pen QP, every step
         theirs.set_target(p)
         v = theirs.solve_mink(DT)
         theirs.configuration.integrate_inplace(v, DT)

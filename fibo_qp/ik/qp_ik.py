@@ -13,11 +13,12 @@ the :class:`~fibo_qp.tasks.PlaneTask` and, when ``axis_cost`` > 0, mink's ``Axis
 axis (the ``pen_tip`` site's z axis, :data:`PEN_AXIS`) along −n, into the canvas, leaving the roll about it free.
 It returns q̇_r = Δq / dt and advances q_r += Δq.
 
-Each step is :func:`fibo_qp.ik.solve_ik` on these mink tasks and limits (through the configuration's
-:class:`~fibo_qp.ik.solve_ik.IKProblem`): mink's problem (:meth:`QPInverseKinematics.solve_mink` solves it with
-:func:`mink.solve_ik`; the tests compare at every step) without mink's generic overhead. The pen task's target
-attitude is the pen's current one at every step (unless :meth:`QPInverseKinematics.hold_attitude` holds one), so
-that the orientation cost only resists turning within a step.
+Each step writes this QP with :class:`~fibo_qp.ik.pen_qp.PenQP` (from the pen site's Jacobian, no search) or,
+for what it does not cover (a held attitude, per-axis costs, a limit of the user's own), with
+:func:`fibo_qp.ik.solve_ik`'s general assembly: mink's problem either way (:meth:`~QPInverseKinematics.solve_mink`
+solves it with :func:`mink.solve_ik`; the tests compare). The pen task's target attitude is the pen's current one
+at every step (unless :meth:`~QPInverseKinematics.hold_attitude` holds one): the orientation cost only resists
+turning within a step.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ import numpy as np
 import numpy.typing as npt
 
 from fibo_qp.errors import IKError, ModelError
+from fibo_qp.ik.pen_qp import PenQP
 from fibo_qp.ik.settings import IGNORED_KEYS, PEN_AXIS, IKSettings
 from fibo_qp.ik.solve_ik import problem_for
 from fibo_qp.messages import JointTrajectoryPoint, TaskState
@@ -55,6 +57,8 @@ class QPInverseKinematics:
             direction is set (:meth:`set_plane` sets −n; :meth:`set_pen_axis` any).
         limits: ``[ConfigurationLimit, VelocityLimit]``, always passed together.
         bounds: The bounds of the last solve (:class:`~fibo_qp.ik.limits.Bounds`).
+        pen_path: Whether the last solve's QP was written by :class:`~fibo_qp.ik.pen_qp.PenQP` (else by the
+            general path).
         steps: QP solves (by :meth:`step` or :meth:`solve`).
         velocity_limited_steps: Solves where a joint-velocity bound was active.
         range_limited_steps: Solves where a joint-range bound was active.
@@ -99,6 +103,8 @@ class QPInverseKinematics:
         self._qp = self._problem.qp_for(settings.solver, None, check=True)
         self._tasks: list[mink.Task] = []
         self._update_tasks()
+        self._pen_qp = PenQP(self)
+        self.pen_path = False
         self.steps = 0
         self.velocity_limited_steps = 0
         self.range_limited_steps = 0
@@ -228,7 +234,7 @@ class QPInverseKinematics:
         qpos = self._qpos
         q_r = qpos.copy() if self._in_order else qpos[self._qpos_adr]
         self.set_target(ref_next.p)
-        dq = self._solve(dt)
+        dq = self._solve(dt, same_attitude=self._held_quat is None)
         qpos += dq  # hinge and slide joints: qpos and dof addresses coincide
         self._forward()
         return JointTrajectoryPoint(q=q_r, dq=dq / dt if self._in_order else dq[self._dof_adr] / dt)
@@ -242,29 +248,21 @@ class QPInverseKinematics:
             mujoco.mj_comPos(self._model, self._data)
 
     def solve(self, dt: float) -> np.ndarray:
-        """Solve the QP at the current q_r and targets, without moving q_r.
-
-        Returns:
-            Velocity v = Δq / dt [rad/s], shape (nv,), in MuJoCo's dof order.
-
-        Raises:
-            IKError: The QP is infeasible or the solver failed.
-        """
+        """Solve the QP at the current q_r and targets, without moving q_r: v = Δq / dt [rad/s], shape (nv,), in
+        MuJoCo's dof order (:class:`~fibo_qp.errors.IKError` when the QP is infeasible or the solver fails)."""
         return self._solve(dt) / dt
 
     def solve_mink(self, dt: float) -> np.ndarray:
-        """Solve the same problem with stock :func:`mink.solve_ik` (the reference the fast path must match).
-
-        Returns:
-            Velocity v = Δq / dt [rad/s], shape (nv,), in MuJoCo's dof order.
-        """
+        """:meth:`solve` by stock :func:`mink.solve_ik` (the reference both paths must match) [rad/s]."""
         s = self.settings
         return mink.solve_ik(self.configuration, self._tasks, dt, s.solver, damping=s.damping, limits=self.limits)
 
-    def _solve(self, dt: float) -> np.ndarray:
-        """Δq [rad], shape (nv,), in the QP's own buffer: :func:`fibo_qp.ik.solve_ik`'s problem, solved."""
-        qp = self._qp
-        if not self._problem.solve_dq(qp, self._tasks, dt, self.settings.damping, self.limits):
+    def _solve(self, dt: float, same_attitude: bool = False) -> np.ndarray:
+        """Δq [rad], shape (nv,), in the QP's buffer (``same_attitude``: the target attitude was just set)."""
+        qp, damping = self._qp, self.settings.damping
+        self.pen_path = self._pen_qp.assemble(qp, dt, damping, same_attitude)
+        solved = qp.solve() if self.pen_path else self._problem.solve_dq(qp, self._tasks, dt, damping, self.limits)
+        if not solved:
             raise self._failure(qp.status)
         vel, rng = self.bounds.active(qp.x)
         self.steps += 1

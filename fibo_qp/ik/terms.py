@@ -60,6 +60,11 @@ class Frame:
 
     def write(self, W: np.ndarray, r: np.ndarray) -> None:
         """Write the rows L·J into ``W`` and their right-hand sides into ``r`` (blocks of len(self.r) rows)."""
+        self.write_rows(W)
+        r[:] = self.r
+
+    def write_rows(self, W: np.ndarray) -> None:
+        """Write the rows L·J into ``W`` (a block of len(self.r) rows)."""
         m = len(self.r)
         buffers = self._last if m == self._last_m else self._buffers.get(m)
         if buffers is None:
@@ -75,23 +80,26 @@ class Frame:
         else:
             self.jac_func(self.model, self.data, self.jacp, None, self.frame_id)
             np.dot(L3, self.jacp, out=W)
-        r[:] = self.r
 
 
-def frame_term(task: mink.FrameTask, frame: Frame) -> float | None:
-    """A ``FrameTask`` whose target attitude is the frame's, with isotropic costs: T = I, e = (p − p*, 0)."""
+def frame_term(task: mink.FrameTask, frame: Frame, same_attitude: bool = False) -> float | None:
+    """A ``FrameTask`` whose target attitude is the frame's, with isotropic costs: T = I, e = (p − p*, 0).
+
+    ``same_attitude``: the caller has just set the target attitude to the frame's own (else it is compared).
+    """
     target = task.transform_target_to_world
     if target is None:
         raise TargetNotSet(task.__class__.__name__)
     c = task.cost.tolist()
     t = target.wxyz_xyz.tolist()
-    mujoco.mju_mat2Quat(frame.quat, frame.xmat)
-    w = frame.quat.tolist()
-    same = (t[0] == w[0] and t[1] == w[1] and t[2] == w[2] and t[3] == w[3]) or (
-        max(abs(t[0] - w[0]), abs(t[1] - w[1]), abs(t[2] - w[2]), abs(t[3] - w[3])) <= SAME_ATTITUDE
-        or max(abs(t[0] + w[0]), abs(t[1] + w[1]), abs(t[2] + w[2]), abs(t[3] + w[3])) <= SAME_ATTITUDE
-    )
-    if not (same and c[0] == c[1] == c[2] and c[3] == c[4] == c[5]):
+    if not same_attitude:
+        mujoco.mju_mat2Quat(frame.quat, frame.xmat)
+        w = frame.quat.tolist()
+        same_attitude = (t[0] == w[0] and t[1] == w[1] and t[2] == w[2] and t[3] == w[3]) or (
+            max(abs(t[0] - w[0]), abs(t[1] - w[1]), abs(t[2] - w[2]), abs(t[3] - w[3])) <= SAME_ATTITUDE
+            or max(abs(t[0] + w[0]), abs(t[1] + w[1]), abs(t[2] + w[2]), abs(t[3] + w[3])) <= SAME_ATTITUDE
+        )
+    if not (same_attitude and c[0] == c[1] == c[2] and c[3] == c[4] == c[5]):
         return None
     p = frame.p
     cp, cr, a = c[0], c[3], task.gain
