@@ -35,12 +35,16 @@ class ReachabilityError(FiboQPError):
     Attributes:
         distance: Distance that had to be spanned [m] (for the lab arm: shoulder to target).
         reach: The most the arm can span [m].
+        finding: What is out of reach, and by how much (the message without its advice).
+        fix: How to fix it (the message's end), or "".
     """
 
-    def __init__(self, message: str, distance: float = float("nan"), reach: float = float("nan")):
-        super().__init__(message)
+    def __init__(self, message: str, distance: float = float("nan"), reach: float = float("nan"), fix: str = ""):
+        super().__init__(f"{message}; {fix}" if fix else message)
         self.distance = distance
         self.reach = reach
+        self.finding = message
+        self.fix = fix
 
 
 class IKError(FiboQPError):

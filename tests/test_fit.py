@@ -49,6 +49,7 @@ def test_fit_shrinks_moves_and_every_point_of_the_plan_is_reachable(fitted, lab_
     fit = fitted.report_extras["fit"]
     assert set(fit) == {"letter_height", "origin", "reason"}
     assert 0.005 <= fit["letter_height"] < 0.04 and "out of reach" in fit["reason"] and "off by" in fit["reason"]
+    assert "canvas.letter_height" not in fit["reason"]  # what was out of reach, not the advice the fit took
     assert fit["letter_height"] / GRID == pytest.approx(round(fit["letter_height"] / GRID), abs=1e-6)  # 0.1 mm grid
     assert fitted.canvas.letter_height == fit["letter_height"]
     np.testing.assert_allclose(fitted.canvas.origin, fit["origin"], atol=0)

@@ -250,7 +250,7 @@ def plan_drawing(
         if shifts[n_lo] is None:
             where = farthest_out(search.points(n_lo * GRID, search.centred(n_lo * GRID)), test)
             raise ReachabilityError(
-                f"{failure}; it does not fit even at canvas.min_letter_height = {canvas.min_letter_height:g} m "
+                f"{failure.finding}; it does not fit even at canvas.min_letter_height = {canvas.min_letter_height:g} m "
                 f"centred on the reach ({where}): move canvas.origin or the plane into the arm's reach"
             ) from None
         lo, hi = n_lo, n_hi
@@ -271,9 +271,11 @@ def plan_drawing(
             except ReachabilityError:
                 pass
             else:
-                fit = {"scale": n * GRID, "origin": c.origin.tolist(), "reason": str(failure)}
+                fit = {"scale": n * GRID, "origin": c.origin.tolist(), "reason": failure.finding}
                 return Planned(strokes, c, n * GRID, moves, fit, travel)
         if n <= n_lo:
             break
         n = max(n_lo, n - max(1, n // 100))
-    raise ReachabilityError(f"{failure}; fitting found no size and origin that the preflight accepts") from None
+    raise ReachabilityError(
+        f"{failure.finding}; fitting found no size and origin that the preflight accepts", fix=failure.fix
+    ) from None

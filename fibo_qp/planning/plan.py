@@ -117,18 +117,20 @@ Sampler = Callable[[PathLike, np.ndarray, np.ndarray], JointPathSamples]
 """Maps a path's samples s (k,) to joint space, from a seed configuration [rad]: ``sampler(path, s, q_seed)``."""
 
 
-def _out_of_reach(move: MoveSpec, exc: ReachabilityError, moves: list[MoveSpec], far: Overshoot | None) -> str:
-    """The message of an out-of-reach plan: its farthest point out of reach when ``far`` is known."""
+def _out_of_reach(
+    move: MoveSpec, exc: ReachabilityError, moves: list[MoveSpec], far: Overshoot | None
+) -> tuple[str, str]:
+    """What is out of reach in a plan (its farthest point, when ``far`` is known), and how to fix it."""
     worst, p, d = farthest_out(moves, far) if far is not None else (move, move.start, 0.0)
     if worst.index is not None:  # a via-point file's move
         fix = "edit that move's points (or run the file on another robot)"
     else:
         fix = "move the canvas closer (canvas.origin) or make the letters smaller (canvas.letter_height)"
     if d <= 0:  # not known: what the first point found out of reach says
-        return f"{_describe(move)} is out of reach: {exc}; {fix}"
+        return f"{_describe(move)} is out of reach: {exc}", fix
     where = ", ".join(f"{x:.4g}" if abs(x) >= 1e3 else f"{x:.4f}" for x in p)
     by = f"{d * 1e3:.1f}" if d < 1e3 else f"{d * 1e3:.3g}"
-    return f"{_describe(worst)} is out of reach: its farthest point [{where}] m is off by {by} mm; {fix}"
+    return f"{_describe(worst)} is out of reach: its farthest point [{where}] m is off by {by} mm", fix
 
 
 def analytic_sampler(kin: AnalyticKinematics) -> Sampler:
@@ -213,7 +215,8 @@ def _time_move(
             raise ReachabilityError(f"its path is {length:.3g} m long")
         samples = sampler(move.segment, path_grid(move.segment, move_settings), q_seed)
     except ReachabilityError as exc:
-        raise ReachabilityError(_out_of_reach(move, exc, moves, far), exc.distance, exc.reach) from None
+        finding, fix = _out_of_reach(move, exc, moves, far)
+        raise ReachabilityError(finding, exc.distance, exc.reach, fix=fix) from None
     except TrajectoryError as exc:
         raise ReachabilityError(f"{_describe(move)}: {exc}") from None
     q = samples.q
