@@ -14,6 +14,7 @@ context is copied into it.
 from __future__ import annotations
 
 import multiprocessing
+import os
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -55,6 +56,10 @@ def _serve(conn: Any, name: str) -> None:
         conn.send(f"{type(exc).__name__}: {exc}")
     else:
         conn.send("ok")
+        conn.close()
+        # The picture is written and told: end now, without tearing matplotlib's interpreter down, which the parent
+        # would wait for (~0.1 s) when it stops the worker.
+        os._exit(0)
 
 
 class _Process:
