@@ -43,6 +43,7 @@ from typing import Any
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
+import bench_job_bound
 import numpy as np
 
 from fibo_qp.kinematics.analytic import AnalyticKinematics
@@ -209,18 +210,18 @@ def markdown(res: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def job_ratios(texts: list[str], polyline: bool = True) -> dict[str, Any]:
+def job_ratios(texts: list[str], polyline: bool = True, hershey: bool = False) -> dict[str, Any]:
     """The whole job's simulated time against the pen-down TOPP-RA bound, per text and per letter.
 
     Each text is drawn (closed loop, as ``fibo-qp draw``) with the default config: blended hops, cornering within
-    ``trajectory.corner_tolerance``. With ``polyline``, the polyline glyphs of ``polyline_letters.py`` (curves as
-    12-30° polylines, like a Hershey font's) are drawn too. Per letter: the time from the start of its first move
-    (the hop to it) to the end of its last draw, against the bound of its pen-down pieces.
+    ``trajectory.corner_tolerance``. With ``polyline`` the polyline glyphs of ``polyline_letters.py`` (curves as
+    12-30° polylines, like a Hershey font's) are drawn too, with ``hershey`` ``bench_job_bound.HERSHEY``. Per letter:
+    from the start of its first move (the hop to it) to the end of its last draw, against its pieces' bound.
 
     Returns:
         ``{"skipped": reason}`` without toppra; else ``{text: {"duration_s", "pen_down_s", "off_paper_s",
         "bound_s", "ratio", "max_path_error_mm", "min_travel_clearance_mm", "ok", "letters": {letter: {"time_s",
-        "bound_s", "ratio"}}}}``.
+        "bound_s", "ratio"}}, "lower_bound": {...}}}`` (``lower_bound``: ``bench_job_bound.attach``).
     """
     try:
         import toppra  # noqa: F401
@@ -236,20 +237,22 @@ def job_ratios(texts: list[str], polyline: bool = True) -> dict[str, Any]:
 
     out: dict[str, Any] = {}
     with tempfile.TemporaryDirectory() as tmp:
-        jobs = [(t, None) for t in texts]
+        jobs: list[tuple[str, Any, Any]] = [(t, None, None) for t in texts]
         if polyline:
             folder = Path(tmp) / "letters"
-            jobs.append((write_letters(folder), [folder]))
-        for text, letters in jobs:
-            bound = run(text, letters_dirs=letters)
-            job = prepare(text, letters_dirs=letters)
+            jobs.append((write_letters(folder), [folder], None))
+        if hershey:
+            jobs.append((bench_job_bound.HERSHEY[0], None, bench_job_bound.HERSHEY[1]))
+        for text, letters, overrides in jobs:
+            bound = run(text, overrides, letters_dirs=letters)
+            job = prepare(text, letters_dirs=letters, overrides=overrides)
             result = simulate(job)
             report = build_report(job, result)
             per: dict[str, float] = {}
             for _, _kind, letter, _stroke, t0, t1 in result.move_times:
                 if letter:
                     per[letter] = per.get(letter, 0.0) + (t1 - t0)
-            key = f"{text} (polyline glyphs)" if letters else text
+            key = f"{text} (polyline glyphs)" if letters else f"{text} (futural, 20 mm)" if overrides else text
             out[key] = {
                 "duration_s": report.duration_s,
                 "pen_down_s": report.pen_down_s,
@@ -264,6 +267,7 @@ def job_ratios(texts: list[str], polyline: bool = True) -> dict[str, Any]:
                     for k, r in bound["letters"].items()
                 },
             }
+            bench_job_bound.attach(out[key], job, bound["total"]["bound_s"])
     return out
 
 
@@ -292,4 +296,5 @@ if __name__ == "__main__":
     text = sys.argv[1] if len(sys.argv) > 1 else "FIBO"
     print(markdown(run(text)))
     print()
-    print(job_markdown(job_ratios([text])))
+    jobs = job_ratios([text])
+    print(job_markdown(jobs) + "\n\n" + bench_job_bound.markdown(jobs))

@@ -172,8 +172,9 @@ def run_bench(budget: str = "full") -> dict[str, Any]:
     _log(f"pen-down time against TOPP-RA, {b.text!r} (needs the optional toppra) ...")
     result["timing_vs_toppra"] = load_benchmark("bench_timing").run(b.text)
     result["process"] = process_section(b)
-    _log(f"whole job against the pen-down TOPP-RA bound, {b.text!r} and polyline glyphs (needs toppra) ...")
-    result["job_vs_toppra"] = load_benchmark("bench_timing").job_ratios([b.text], polyline=budget == "full")
+    _log(f"whole job against the pen-down TOPP-RA bound and its lower bound, {b.text!r}, polyline glyphs, Hershey ...")
+    full = budget == "full"
+    result["job_vs_toppra"] = load_benchmark("bench_timing").job_ratios([b.text], polyline=full, hershey=full)
     result["goals"] = goals(result)
     result["elapsed_s"] = time.perf_counter() - t_start
     return result
@@ -255,6 +256,7 @@ def markdown_table(result: dict[str, Any]) -> str:
         load_benchmark("bench_timing").markdown(result["timing_vs_toppra"]),
         load_benchmark("bench_process").table(result["process"]),
         load_benchmark("bench_timing").job_markdown(result.get("job_vs_toppra", {})),
+        load_benchmark("bench_job_bound").markdown(result.get("job_vs_toppra", {})),
         "\n".join(["| goal | target | measured | met |", "|---|---|---:|---|", *goal_rows]),
     ]
     return "\n\n".join(parts) + "\n"

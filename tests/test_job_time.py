@@ -228,3 +228,35 @@ def test_a_stroke_starting_where_the_last_ended_rises_only_clear_of_the_ink() ->
     np.testing.assert_allclose(up.end, b + 2 * NORMAL_LEG * N, atol=1e-12)  # 3 mm up, straight, and back down
     np.testing.assert_allclose(down.end, b, atol=1e-12)
     assert 2 * NORMAL_LEG > 1e-3 + 1e-3  # more than the ink distance plus a millimetre of tracking margin
+
+
+def test_fibo_job_lower_bound_is_below_the_simulation_and_comes_from_the_model_limits(fibo: tuple) -> None:
+    from fibo_qp.analysis.job_bound import job_lower_bound
+    from fibo_qp.kinematics.analytic import AnalyticKinematics
+    from fibo_qp.planning.prepare import prepare
+
+    text, letters, report, trace, _ = fibo
+    job = prepare(text)
+    bound = job_lower_bound(job, _bound(text, letters), step=0.05, tol=0.02)
+    assert bound.total_s < report["duration_s"]  # 8.8 s against 11.5 s
+    draw = trace.state == "DRAW"
+    edges = np.flatnonzero(np.diff(draw.astype(int)))
+    starts, stops = trace.t[edges[draw[edges + 1]] + 1], trace.t[edges[~draw[edges + 1]] + 1]
+    assert len(stops) - 1 == len(bound.hops) == 5
+    for t_stop, t_start, hop in zip(stops[:-1], starts[1:], bound.hops, strict=True):
+        assert t_start - t_stop >= hop["bound_s"]  # every hop of the simulation takes at least its bound
+    assert starts[0] - trace.t[0] >= bound.start_s and trace.t[-1] - stops[-1] >= bound.home_s
+    assert sum(h["far"] for h in bound.hops) == 2 and 0.3 < bound.hop_s < 0.66  # TOPP-RA on our own hop: 0.66 s
+    # From the model: velocity limits = the actuators' ctrlrange, accelerations = its custom numeric.
+    m = job.robot.model
+    v, a = m.actuator_ctrlrange[:, 1], m.numeric("acceleration_limit").data
+    kin = AnalyticKinematics(job.robot)
+    first = next(mv for mv in job.moves if mv.kind == "draw")
+    d = np.abs(kin.ipk(first.start) - m.key("home").qpos[:3])
+    expected = max(
+        2 * math.sqrt(x / ai) if x <= vi**2 / ai else x / vi + vi / ai for x, vi, ai in zip(d, v, a, strict=True)
+    )
+    assert bound.start_s == pytest.approx(expected, rel=1e-9)
+    pts = [p for s in job.strokes for p in (s.start, s.end)]
+    at_rest = max(float(np.abs(kin.jacobian(kin.ipk(p))[2]) @ a) for p in pts)
+    assert bound.accel["at_rest"] == pytest.approx(at_rest, rel=1e-9) and 0.55 < at_rest < 0.75
