@@ -89,6 +89,7 @@ SPEC: dict[str, Key] = {
     "trajectory.hops": Key("str", choices=("blended", "straight")),
     "trajectory.corner_tolerance": Key("float", "nonnegative"),
     "trajectory.corner_max_angle": Key("float", "nonnegative"),
+    "trajectory.home_legs": Key("str", choices=("joint", "task")),
     "scheduler.proximity": Key("str", choices=("task", "joint")),
     "scheduler.epsilon": Key("float", "positive"),
     "scheduler.epsilon_joint": Key("float", "positive"),

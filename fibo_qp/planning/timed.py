@@ -104,6 +104,10 @@ def timed_plan(moves: list[MoveSpec], config: dict[str, Any], robot: Robot, canv
             moves, plan.sampler, robot, timing, travel_speed, q_start=plan.q_start, limits=limits, far=plan.overshoot
         )
     )
+    if plan.turns is None and config["trajectory"]["home_legs"] == "joint":
+        from fibo_qp.planning.joint_legs import joint_space_legs
+
+        timed = joint_space_legs(timed, robot, canvas, timing, travel_speed)
     if plan.turns is not None:
         from fibo_qp.planning.turn import plan_turn
 
