@@ -103,7 +103,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
     if out.is_dir():
         return _fail(f"--out {out}: is a folder; give the path of the YAML file to write")
     check_writable(out.parent if str(out.parent) else Path("."))
-    job = prepare(args.text, args.config, args.letters, _overrides(args), font=args.font)
+    overrides = _overrides(args)
+    overrides["trajectory"] = {"home_legs": "task"}  # a via-point file holds linear moves only (docs/via-points.md)
+    job = prepare(args.text, args.config, args.letters, overrides, font=args.font)
     start = ForwardKinematics(job.robot).position(job.robot.q_home)
     doc = plan_document(job.moves, job.text, job.robot.name, start)
     out.parent.mkdir(parents=True, exist_ok=True)

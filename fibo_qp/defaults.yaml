@@ -52,8 +52,9 @@ trajectory:
                            # pen may be lower than `lift`); straight: three straight moves, stopping above the paper
   corner_tolerance: 0.00005  # [m] a stroke's corner may be rounded by a tangent arc this close to it (0: never)
   corner_max_angle: 60.0   # [deg] corners turning by more than this are not rounded: the pen stops there
-  home_legs: joint         # joint: the legs from and back to home as straight joint-space moves where faster and
-                           # they keep the clearance rule (checked sample by sample); task: always task-space paths
+  home_legs: task          # task: the legs from and back to home are task-space paths; joint: a joint-space line or
+                           # Bézier where faster and within the clearance rule (checked sample by sample); `plan`
+                           # writes task-space legs (via-point files hold linear moves only)
 
 scheduler:
   proximity: task          # task | joint: where the proximity detector measures
