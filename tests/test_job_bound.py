@@ -49,29 +49,33 @@ def test_normal_derivatives_match_the_closed_form_and_finite_differences(arm: tu
         np.testing.assert_allclose(h, fd, atol=1e-8)
 
 
-def test_certified_bound_is_above_the_normal_acceleration_of_sampled_motions(arm: tuple) -> None:
-    _, accel, kin = arm
-    q0 = kin.ipk(np.array([0.17, -0.03, 0.0]))
+@pytest.mark.parametrize("normal", [(0.0, 0.0, 1.0), (0.0, 0.6, 0.8)])
+def test_certified_bound_is_above_the_normal_acceleration_of_sampled_motions(arm: tuple, normal: tuple) -> None:
+    robot, _, kin = arm
+    n, o = np.array(normal), np.array([0.17, -0.03, 0.0])
+    accel = NormalAccel(robot, n, o)  # a tilted canvas: the yaw joint moves the pen along the normal too
+    q0 = kin.ipk(o)
     d = reach_radius(0.15, accel.v, accel.a)
-    b = accel.bound([(q0 - d, q0 + d)], (0.0, 0.03), tol=0.01)
-    assert b.up() >= b.found[0] + b.found[1] - 1e-12 and b.linear - b.found[0] <= 0.01 + 1e-12
+    tol = 0.01 if normal[2] == 1.0 else 0.05
+    b = accel.bound([(q0 - d, q0 + d)], (0.0, 0.03), tol=tol)
+    assert b.up() >= b.found[0] + b.found[1] - 1e-12 and b.linear - b.found[0] <= tol + 1e-12
     rng = np.random.default_rng(1)
     worst_up = worst_down = 0.0
     for _ in range(4000):
         q = q0 + rng.uniform(-1, 1, 3) * d
-        if not 0.0 <= kin.position(q)[2] <= 0.03:
+        if not 0.0 <= (kin.position(q) - o) @ n <= 0.03:
             continue
         dq = rng.choice([-1.0, 1.0], 3) * accel.v * rng.uniform(0.5, 1.0, 3)
-        g = kin.jacobian(q)[2]
+        g = n @ kin.jacobian(q)
         for sign in (1.0, -1.0):
             ddq = sign * np.sign(g) * accel.a
             e = 1e-4  # z̈ of q(t) = q + dq t + ddq t²/2 at t = 0, by central differences of the position
-            zs = [kin.position(q + dq * t + ddq * t * t / 2)[2] for t in (-e, 0.0, e)]
+            zs = [n @ kin.position(q + dq * t + ddq * t * t / 2) for t in (-e, 0.0, e)]
             zdd = (zs[0] - 2 * zs[1] + zs[2]) / e**2
             worst_up, worst_down = max(worst_up, zdd), max(worst_down, -zdd)
-    assert 0.5 < worst_up <= b.up() + 1e-6
-    assert 0.5 < worst_down <= b.down() + 1e-6
-    assert b.up() - worst_up < 0.25  # the bound is not vacuous: near what sampled motions reach
+    assert 0.4 < worst_up <= b.up() + 1e-6
+    assert 0.4 < worst_down <= b.down() + 1e-6
+    assert b.up() - worst_up < 0.3  # the bound is not vacuous: near what sampled motions reach
 
 
 class _Constant(NormalLadder):

@@ -23,7 +23,7 @@ distances between successive anchors are rigid). The base joint's axis is fixed,
 
     |L(q') − L(q)| ≤ Σ a_i · Σ_j c_j R |q'_j − q_j|,   |Q±(q') − Q±(q)| ≤ (Σ v_i)² · Σ_j c_j R |q'_j − q_j|,
 
-with c₁ = |n × ω₁| and c_j = 1 otherwise (and the terms of g and H that involve joint 1 at the rate c₁/R),
+with c₁ = |n × ω₁| and c_j = 1 otherwise (the sums leaving out joint 1 if c₁ = 0: its terms of g and H are 0),
 
 and |z(q') − z(q)| ≤ Σ_j c_j R |q'_j − q_j|. A box's bound is the value at its centre plus the constant times
 that weighted half-width; the search splits the box of highest bound until it is within ``tol`` of the best value
@@ -145,9 +145,11 @@ class NormalAccel:
         self.reach = float(np.linalg.norm(np.diff(np.vstack([anchors, p]), axis=0), axis=1).sum())  # R [m]
         self.weights = np.full(len(self.jids), self.reach)  # c_j R; the first joint has no joint before it
         self.weights[0] *= float(np.linalg.norm(np.cross(self.n, axes[0])))
-        # Lipschitz constants of L, Q₊, Q₋ against the weighted distance Σ c_j R |Δq_j|: a term of g or H that
-        # involves the first joint changes c₁/R times slower, so it counts for u₁ = c₁/R (0 for a yaw joint).
-        u = self.weights / self.reach
+        # Lipschitz constants of L, Q₊, Q₋ against the weighted distance Σ c_j R |Δq_j|: every term of g and H
+        # changes at most that fast; those that involve the first joint are identically 0 when c₁ = 0 (a yaw joint
+        # under a horizontal canvas) and then do not count.
+        u = np.ones(len(self.jids))
+        u[0] = 0.0 if self.weights[0] == 0.0 else 1.0
         kq = float(np.sum(np.outer(self.v, self.v) * np.minimum.outer(u, u)))
         self.constants = (float(self.a @ u), kq, kq)
         self._vertices = np.array(list(itertools.product((-1.0, 1.0), repeat=len(self.jids)))) * self.v
