@@ -213,21 +213,57 @@ def test_polyline_text_flows_through_its_corners(polyline: tuple) -> None:
     assert ratio <= 1.10  # measured 1.02 (1.67 stopping at every corner, with straight hops)
 
 
-def test_a_stroke_starting_where_the_last_ended_rises_only_clear_of_the_ink() -> None:
+@pytest.mark.parametrize("hops", ["blended", "straight"])
+def test_a_stroke_starting_where_the_last_ended_is_drawn_on_without_a_hop(hops: str) -> None:
+    from fibo_qp.planning.plan import build_plan
+    from fibo_qp.strokes import Stroke
+
+    a = np.array([0.15, -0.02, 0.0])
+    b, c = a + np.array([0.01, 0, 0]), a + np.array([0.01, 0.01, 0])
+    home = a + np.array([0, 0.05, 0.08])
+    strokes = [Stroke("L", 0, [Line(a, b)]), Stroke("L", 1, [Line(b + 1e-7, c)])]  # within JOIN_DISTANCE
+    moves = build_plan(strokes, N, LIFT, home, blend_hops=hops == "blended")
+    kinds = [m.kind for m in moves]
+    if hops == "blended":
+        assert kinds == ["travel", "draw", "draw", "home"]
+    else:
+        assert kinds == ["travel", "lower", "draw", "draw", "raise", "home"]
+    first, second = (m for m in moves if m.kind == "draw")
+    assert (first.letter, first.stroke, second.letter, second.stroke) == ("L", 0, "L", 1)
+
+
+def test_a_stroke_starting_a_millimetre_away_rises_only_clear_of_the_ink() -> None:
     from fibo_qp.planning.blended import blended_plan
     from fibo_qp.strokes import Stroke
 
     a = np.array([0.15, -0.02, 0.0])
     b, c = a + np.array([0.01, 0, 0]), a + np.array([0.01, 0.01, 0])
+    b2 = b + np.array([0, 0.001, 0])
     moves = blended_plan(
-        [Stroke("L", 0, [Line(a, b)]), Stroke("L", 1, [Line(b, c)])], N, LIFT, a + np.array([0, 0.05, 0.08]), 0.01
+        [Stroke("L", 0, [Line(a, b)]), Stroke("L", 1, [Line(b2, c)])], N, LIFT, a + np.array([0, 0.05, 0.08]), 0.01
     )
     kinds = [m.kind for m in moves]
-    assert kinds == ["travel", "draw", "raise", "lower", "draw", "home"]
-    up, down = moves[2], moves[3]
+    assert kinds == ["travel", "draw", "raise", "travel", "lower", "draw", "home"]
+    up, down = moves[2], moves[4]
     np.testing.assert_allclose(up.end, b + 2 * NORMAL_LEG * N, atol=1e-12)  # 3 mm up, straight, and back down
-    np.testing.assert_allclose(down.end, b, atol=1e-12)
+    np.testing.assert_allclose(down.end, b2, atol=1e-12)
     assert 2 * NORMAL_LEG > 1e-3 + 1e-3  # more than the ink distance plus a millimetre of tracking margin
+
+
+def test_joined_strokes_keep_the_pen_on_the_paper_and_the_rules(tmp_path: Path) -> None:
+    """A 'V' of two strokes that meet at the bottom (the order draws one into the other): one run of DRAW ticks
+    through the join, no tick off the paper there, and the rules recomputed from the trace hold."""
+    folder = tmp_path / "letters"
+    folder.mkdir()
+    (folder / "V.yaml").write_text(
+        'name: "V"\nadvance: 0.75\nstrokes:\n  - [[0, 1], [0.35, 0]]\n  - [[0.35, 0], [0.7, 1]]\n'
+    )
+    report, trace, strokes = _run(tmp_path, "V", folder)
+    draw = trace.state == "DRAW"
+    first, last = np.flatnonzero(draw)[[0, -1]]
+    assert draw[first : last + 1].all()  # one run: the pen stays down from the first stroke into the second
+    assert set(trace.stroke[draw]) == {0, 1}
+    _check_trace(report, trace, strokes)
 
 
 def test_fibo_job_lower_bound_is_below_the_simulation_and_comes_from_the_model_limits(fibo: tuple) -> None:

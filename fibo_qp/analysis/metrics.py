@@ -93,22 +93,21 @@ def path_errors(trace: Trace, strokes: Strokes) -> np.ndarray:
 def _stroke_ends(trace: Trace, strokes: Strokes) -> list[tuple[int, int, np.ndarray, np.ndarray]]:
     """Per run of ``DRAW`` ticks: its [start, stop) ticks and the intended stroke ends where it begins and ends.
 
-    A label (letter, stroke) may name several strokes (a letter that appears twice): the end taken is the nearest to
-    the pen among the ends of every stroke with that label.
+    A run may go on over several strokes (one starting where the last ended is drawn without a lift); its first and
+    last ticks are labelled with the strokes they draw. A label (letter, stroke) may name several strokes (a letter
+    that appears twice): the end taken is the nearest to the pen among the ends of every stroke with that label.
     """
     canvas = strokes.canvas
-    out = []
-    for a, b in runs(trace.state == "DRAW"):
-        match = [s for s in strokes.strokes if s.letter == trace.letter[a] and s.stroke == trace.stroke[a]]
-        ends = np.array([p for s in match for p in (s.points[0], s.points[-1])]) if match else trace.p[[a, b - 1]]
-        plane = canvas.to_plane(ends)
 
-        def nearest(k: int, ends: np.ndarray = ends, plane: np.ndarray = plane) -> np.ndarray:
-            d = np.linalg.norm(plane - canvas.to_plane(trace.p[k : k + 1]), axis=1)
-            return ends[int(np.argmin(d))]
+    def nearest(k: int) -> np.ndarray:
+        match = [s for s in strokes.strokes if s.letter == trace.letter[k] and s.stroke == trace.stroke[k]]
+        if not match:
+            return trace.p[k]
+        ends = np.array([p for s in match for p in (s.points[0], s.points[-1])])
+        d = np.linalg.norm(canvas.to_plane(ends) - canvas.to_plane(trace.p[k : k + 1]), axis=1)
+        return ends[int(np.argmin(d))]
 
-        out.append((a, b, nearest(a), nearest(b - 1)))
-    return out
+    return [(a, b, nearest(a), nearest(b - 1)) for a, b in runs(trace.state == "DRAW")]
 
 
 def clearance_check(trace: Trace, strokes: Strokes, ink_radius: float) -> tuple[float, np.ndarray, np.ndarray]:

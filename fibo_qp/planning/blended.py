@@ -10,7 +10,7 @@ import numpy as np
 from fibo_qp.paths.chain import as_path, smooth_runs
 from fibo_qp.paths.corners import round_corners
 from fibo_qp.paths.segments import Line
-from fibo_qp.planning.hops import NORMAL_LEG, home_candidates, hop_candidates
+from fibo_qp.planning.hops import JOIN_DISTANCE, NORMAL_LEG, home_candidates, hop_candidates
 from fibo_qp.planning.spec import MoveSpec
 from fibo_qp.strokes import Stroke
 from fibo_qp.trajectory.moves import PathLike
@@ -46,15 +46,18 @@ def blended_plan(
     last: np.ndarray | None = None  # the end of the stroke just drawn (None: at home)
     for ws in strokes:
         first = ws.segments[0].point(0.0)
-        if last is None:
+        joined = last is not None and float(np.linalg.norm(first - last)) <= JOIN_DISTANCE
+        if joined:  # it starts where the last stroke ended: drawn on with the pen down, no hop
+            paths = []
+        elif last is None:
             paths = home_candidates(home, first, n, lift, arrive=True)
         else:
             paths = hop_candidates(last, first, n, lift)
         if paths:
             moves.append(_hop("travel", paths, ws.letter, ws.stroke))
-        else:
-            # Straight moves; between stroke ends closer than 2·NORMAL_LEG (e.g. one stroke starting where the last
-            # ended) only 2·NORMAL_LEG up: all of it within lift of both ends, clear of the ink distance.
+        elif not joined:
+            # Straight moves; between stroke ends closer than 2·NORMAL_LEG only 2·NORMAL_LEG up: all of it within
+            # lift of both ends, clear of the ink distance.
             close = last is not None and float(np.linalg.norm(first - last)) < 2.0 * NORMAL_LEG
             rise = min(lift, 2.0 * NORMAL_LEG) * n if close else up
             here = home if last is None else last + rise

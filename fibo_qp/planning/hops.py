@@ -31,6 +31,11 @@ from fibo_qp.paths.blend import round_polyline, tangent_length, turning_angle
 from fibo_qp.paths.chain import PathChain
 from fibo_qp.paths.segments import Segment, sample
 
+JOIN_DISTANCE = 1e-6
+"""[m] a stroke that starts this close to where the last one ended is drawn on without a hop: the pen stops there
+and goes on, as at a sharp corner (pen plotters' line merging, at zero tolerance). The rule allows it: the pen is
+within ``lift`` of both stroke ends and leaves ink only on them."""
+
 NORMAL_LEG = 1.5e-3
 """Least straight run [m] along the normal at both ends of a hop: the 1 mm ink distance plus 0.5 mm for the
 tracking error."""

@@ -30,6 +30,7 @@ from fibo_qp.limits import JointLimits
 from fibo_qp.paths.chain import TANGENT_TOLERANCE
 from fibo_qp.paths.segments import Line
 from fibo_qp.planning.blended import blended_plan, draw_moves
+from fibo_qp.planning.hops import JOIN_DISTANCE
 from fibo_qp.planning.reach import Overshoot, farthest_out
 from fibo_qp.planning.spec import KINDS, MoveSpec
 from fibo_qp.planning.timed_move import TimedMove
@@ -84,16 +85,22 @@ def build_plan(
     up = lift * np.asarray(normal, dtype=float)
     moves: list[MoveSpec] = []
     here = np.asarray(p_home, dtype=float)
+    last: np.ndarray | None = None  # the end of the stroke just drawn (None: at home)
     for ws in strokes:
         first = ws.segments[0].point(0.0)
-        last = ws.segments[-1].point(1.0)
-        above = first + up
-        if np.linalg.norm(above - here) > 1e-9:
-            moves.append(MoveSpec("travel", Line(here, above), ws.letter, ws.stroke))
-        moves.append(MoveSpec("lower", Line(above, first), ws.letter, ws.stroke))
+        if last is None or float(np.linalg.norm(first - last)) > JOIN_DISTANCE:  # else drawn on, the pen down
+            if last is not None:
+                here = last + up
+                moves.append(MoveSpec("raise", Line(last, here), *moves[-1].label))
+            above = first + up
+            if np.linalg.norm(above - here) > 1e-9:
+                moves.append(MoveSpec("travel", Line(here, above), ws.letter, ws.stroke))
+            moves.append(MoveSpec("lower", Line(above, first), ws.letter, ws.stroke))
         moves.extend(draw_moves(ws, tangent_tolerance, corner_tolerance, corner_max_angle))
+        last = ws.segments[-1].point(1.0)
+    if last is not None:
         here = last + up
-        moves.append(MoveSpec("raise", Line(last, here), ws.letter, ws.stroke))
+        moves.append(MoveSpec("raise", Line(last, here), *moves[-1].label))
     if np.linalg.norm(here - p_home) > 1e-9:
         moves.append(MoveSpec("home", Line(here, np.asarray(p_home, dtype=float))))
     return moves
