@@ -123,3 +123,24 @@ def test_it_steps_aside_for_what_it_does_not_know(lab_arm: Robot) -> None:
     ik.limits.pop()
     ik.step(ref, ref, DT)
     assert ik.pen_path
+
+
+def test_active_agrees_with_the_bounds_rule(lab_arm: Robot) -> None:
+    """The pen QP's quick 'nothing active' answer against Bounds.active, at steps on either side of its threshold."""
+    from fibo_qp.ik.limits import ACTIVE_TOL
+
+    fk = ForwardKinematics(lab_arm)
+    ik = QPInverseKinematics(lab_arm)
+    rng = np.random.default_rng(24)
+    qp = BoxQP(3)
+    quick = 0
+    for _ in range(40):
+        random_state(ik, fk, rng)
+        assert ik._pen_qp.assemble(qp, DT, 1e-6)
+        ub = np.array(ik.bounds.ub)
+        edge = ub - ACTIVE_TOL * ub  # where Bounds.active starts to count a bound
+        for scale in (0.5, 1.0 - 1e-12, 1.0, 1.0 + 1e-12, -1.0, -(1.0 + 1e-12)):
+            dq = np.where(rng.random(3) < 0.5, scale, 0.3) * edge
+            assert ik._pen_qp.active(dq) == ik.bounds.active(dq), (scale, dq)
+        quick += ik._pen_qp.inner is not None
+    assert 10 <= quick < 40  # both the quick answer and the full rule were exercised

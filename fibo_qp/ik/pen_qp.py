@@ -28,6 +28,7 @@ import numpy as np
 from mink.exceptions import TargetNotSet
 
 from fibo_qp.ik.box_qp import INF, BoxQP
+from fibo_qp.ik.limits import ACTIVE_TOL
 from fibo_qp.ik.terms import Frame, axis_term, frame_term, plane_term
 
 if TYPE_CHECKING:
@@ -55,7 +56,8 @@ class PenQP:
         self._speeds: list[float | None] = [None] * nv  # q̇_max [rad/s] by dof, None: no velocity limit
         for i, v in zip(ik.velocity_limit.indices.tolist(), ik.velocity_limit.limit.tolist(), strict=True):
             self._speeds[i] = v
-        self._boxes: dict[float, tuple[list[float], list[float]]] = {}
+        self._boxes: dict[tuple[float, float], tuple[Any, ...]] = {}
+        self.inner: list[float] | None = None  # see active()
         self._layouts: dict[int, tuple[np.ndarray, ...]] = {}
         self._posture_key: Any = None
         self._posture_ac: list[float] = []  # C·α of the posture task
@@ -106,6 +108,28 @@ class PenQP:
         self._box(qp, dt, q)
         return True
 
+    def _velocity_box(self, dt: float, g: float) -> tuple[list[float], list[float], list[tuple[float, float]], Any]:
+        """The velocity box ±q̇_max·dt, the joint positions strictly inside which the range box is the looser one
+        (g·(q_max − q) > q̇_max·dt and likewise below, with 1e-9 rad to spare for rounding), and the step sizes
+        strictly inside which no velocity bound is active (|Δq| < q̇_max·dt − ACTIVE_TOL·q̇_max·dt, the rule of
+        :meth:`Bounds.active <fibo_qp.ik.limits.Bounds.active>`; None if a joint has no velocity limit)."""
+        if len(self._boxes) > 8:
+            self._boxes.clear()
+        vub = [INF if v is None else dt * v for v in self._speeds]
+        vlb = [-INF if v is None else -(dt * v) for v in self._speeds]
+        limits = zip(self._lower, self._upper, vlb, vub, strict=True)
+        inside = [(lo - v / g + 1e-9, hi - u / g - 1e-9) if g > 0 else (INF, -INF) for lo, hi, v, u in limits]
+        inner = None if INF in vub else [u - ACTIVE_TOL * u for u in vub]  # Bounds.active's hi − tol
+        return vlb, vub, inside, inner
+
+    def active(self, dq: np.ndarray) -> tuple[bool, bool]:
+        """:meth:`Bounds.active <fibo_qp.ik.limits.Bounds.active>` at the step ``dq`` [rad], at once when the box
+        of the last :meth:`assemble` was the velocity box and ``dq`` is well inside it."""
+        inner = self.inner
+        if inner is not None and all([-t < x < t for x, t in zip(dq.tolist(), inner, strict=True)]):
+            return False, False
+        return self._bounds.active(dq)
+
     def _posture(self, W_posture: np.ndarray, q: list[float]) -> tuple[list[float], float]:
         """The posture task's rows C·I (written into ``W_posture`` when its cost changes), their right-hand sides
         C·α·(q − q*) at ``q`` [rad] and the task's Levenberg-Marquardt term."""
@@ -126,16 +150,18 @@ class PenQP:
     def _box(self, qp: BoxQP, dt: float, q: list[float]) -> None:
         """The velocity box at ``dt`` [s] intersected with the range box at ``q`` [rad], as the general path writes
         them (and records them in the IK's :class:`~fibo_qp.ik.limits.Bounds`, for ``active``)."""
-        box = self._boxes.get(dt)
-        if box is None:
-            if len(self._boxes) > 8:
-                self._boxes.clear()
-            vub = [INF if v is None else dt * v for v in self._speeds]
-            box = self._boxes[dt] = ([-INF if v is None else -(dt * v) for v in self._speeds], vub)
-        vlb, vub = box
         g = self.ik.range_limit.gain
-        ub = [u if u < g * (hi - x) else g * (hi - x) for u, hi, x in zip(vub, self._upper, q, strict=True)]
-        lb = [v if v > -(g * (x - lo)) else -(g * (x - lo)) for v, lo, x in zip(vlb, self._lower, q, strict=True)]
+        box = self._boxes.get((dt, g))
+        if box is None:
+            box = self._boxes[(dt, g)] = self._velocity_box(dt, g)
+        vlb, vub, inside, inner = box
+        if all([a < x < b for x, (a, b) in zip(q, inside, strict=True)]):  # far from every range bound
+            ub, lb = vub, vlb
+            self.inner = inner
+        else:
+            ub = [u if u < g * (hi - x) else g * (hi - x) for u, hi, x in zip(vub, self._upper, q, strict=True)]
+            lb = [v if v > -(g * (x - lo)) else -(g * (x - lo)) for v, lo, x in zip(vlb, self._lower, q, strict=True)]
+            self.inner = None
         bounds = self._bounds
         bounds.lb, bounds.ub, bounds.velocity_lb, bounds.velocity_ub = lb, ub, vlb, vub
         if qp.ub.tolist() != ub:  # mostly the velocity box, already there: reading is cheaper than writing
