@@ -142,5 +142,5 @@ def test_active_agrees_with_the_bounds_rule(lab_arm: Robot) -> None:
         for scale in (0.5, 1.0 - 1e-12, 1.0, 1.0 + 1e-12, -1.0, -(1.0 + 1e-12)):
             dq = np.where(rng.random(3) < 0.5, scale, 0.3) * edge
             assert ik._pen_qp.active(dq) == ik.bounds.active(dq), (scale, dq)
-        quick += ik._pen_qp.inner is not None
+        quick += ik._pen_qp._inner is not None
     assert 10 <= quick < 40  # both the quick answer and the full rule were exercised

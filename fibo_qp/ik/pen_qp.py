@@ -57,7 +57,7 @@ class PenQP:
         for i, v in zip(ik.velocity_limit.indices.tolist(), ik.velocity_limit.limit.tolist(), strict=True):
             self._speeds[i] = v
         self._boxes: dict[tuple[float, float], tuple[Any, ...]] = {}
-        self.inner: list[float] | None = None  # see active()
+        self._inner: list[float] | None = None  # the last box's "no bound active" steps (active())
         self._layouts: dict[int, tuple[np.ndarray, ...]] = {}
         self._posture_key: Any = None
         self._posture_ac: list[float] = []  # C·α of the posture task
@@ -125,7 +125,7 @@ class PenQP:
     def active(self, dq: np.ndarray) -> tuple[bool, bool]:
         """:meth:`Bounds.active <fibo_qp.ik.limits.Bounds.active>` at the step ``dq`` [rad], at once when the box
         of the last :meth:`assemble` was the velocity box and ``dq`` is well inside it."""
-        inner = self.inner
+        inner = self._inner
         if inner is not None and all([-t < x < t for x, t in zip(dq.tolist(), inner, strict=True)]):
             return False, False
         return self._bounds.active(dq)
@@ -157,11 +157,11 @@ class PenQP:
         vlb, vub, inside, inner = box
         if all([a < x < b for x, (a, b) in zip(q, inside, strict=True)]):  # far from every range bound
             ub, lb = vub, vlb
-            self.inner = inner
+            self._inner = inner
         else:
             ub = [u if u < g * (hi - x) else g * (hi - x) for u, hi, x in zip(vub, self._upper, q, strict=True)]
             lb = [v if v > -(g * (x - lo)) else -(g * (x - lo)) for v, lo, x in zip(vlb, self._lower, q, strict=True)]
-            self.inner = None
+            self._inner = None
         bounds = self._bounds
         bounds.lb, bounds.ub, bounds.velocity_lb, bounds.velocity_ub = lb, ub, vlb, vub
         if qp.ub.tolist() != ub:  # mostly the velocity box, already there: reading is cheaper than writing
