@@ -15,17 +15,14 @@ from typing import Any
 
 import numpy as np
 
-from fibo_qp.kinematics.forward import ForwardKinematics
-from fibo_qp.messages import JointTrajectoryPoint, TaskState
-from fibo_qp.planning.jointpath import SAMPLES
+from fibo_qp.planning.jointpath import JointPathMove
 from fibo_qp.robot import Robot
-from fibo_qp.timing.path import time_path
-from fibo_qp.timing.samples import JointPathSamples
 from fibo_qp.timing.settings import TimingSettings
 
 
-class JointCurveMove:
-    """The joint-space Bézier ``q_start`` → ``q_end`` with control point ``q_control`` [rad], timed by ``profile``.
+class JointCurveMove(JointPathMove):
+    """The joint-space Bézier ``q_start`` → ``q_end`` with control point ``q_control`` [rad], timed by ``profile``
+    (a :class:`~fibo_qp.planning.jointpath.JointPathMove` along another curve).
 
     Attributes:
         kind, letter, stroke: Its place in the plan (the scheduler state, the trace's labels).
@@ -33,11 +30,6 @@ class JointCurveMove:
         q_start, q_control, q_end: The curve's configurations [rad].
         profile: α(t).
     """
-
-    pen_down = False
-    reached_in_joint_space = True
-    requested_duration = None
-    lengthened = False
 
     def __init__(
         self,
@@ -50,12 +42,8 @@ class JointCurveMove:
         q_end: np.ndarray,
         profile: Any,
     ):
-        self.kind, self.letter, self.stroke = kind, letter, stroke
-        self.q_start, self.q_control, self.q_end = (np.array(q, dtype=float) for q in (q_start, q_control, q_end))
-        self.profile = profile
-        self._fk = ForwardKinematics(robot)
-        self.start = self._fk.position(self.q_start)
-        self.end = self._fk.position(self.q_end)
+        super().__init__(kind, letter, stroke, robot, q_start, q_end, profile)
+        self.q_control = np.array(q_control, dtype=float)
 
     def q(self, a: float | np.ndarray) -> np.ndarray:
         """q(α) [rad] (α a scalar, or shape (k, 1) for k points)."""
@@ -65,29 +53,9 @@ class JointCurveMove:
         """q′(α) [rad]."""
         return 2 * (1 - a) * (self.q_control - self.q_start) + 2 * a * (self.q_end - self.q_control)
 
-    @property
-    def duration(self) -> float:
-        """Duration T [s]."""
-        return float(self.profile.duration)
-
-    def reference(self, tau: float) -> TaskState:
-        """p_r = FK(q(α)) [m], ṗ_r = J(q(α))·q′(α)·α̇ [m/s] at ``tau`` [s] (the end itself once at rest)."""
-        a, da, _ = self.profile.at(tau)
-        if da == 0.0 and (a == 0.0 or a == 1.0):
-            return TaskState(p=(self.start if a == 0.0 else self.end).copy(), dp=np.zeros(3))
-        q = self.q(a)
-        return TaskState(p=self._fk.position(q), dp=self._fk.jacobian(q) @ self.dq(a) * da)
-
-    def pen_axis(self, tau: float) -> np.ndarray | None:
-        """No axis target of its own."""
-        return None
-
-    def joint_reference(self, tau: float) -> JointTrajectoryPoint:
-        """q_r = q(α) [rad], q̇_r = q′(α)·α̇ [rad/s] at ``tau`` [s] (q_end itself once at rest)."""
-        a, da, _ = self.profile.at(tau)
-        if da == 0.0 and a == 1.0:
-            return JointTrajectoryPoint(q=self.q_end.copy(), dq=np.zeros_like(self.q_end))
-        return JointTrajectoryPoint(q=self.q(a), dq=self.dq(a) * da)
+    def d2q(self, a: float | np.ndarray) -> np.ndarray:
+        """q″(α) = 2·(q_a − 2·q_c + q_b) [rad]."""
+        return 2 * (self.q_start - 2 * self.q_control + self.q_end)
 
 
 def plan_joint_curve(
@@ -102,12 +70,5 @@ def plan_joint_curve(
 ) -> JointCurveMove:
     """Time the joint-space Bézier (module docstring); ``settings.pen_speed`` caps the pen's speed [m/s]."""
     move = JointCurveMove(kind, letter, stroke, robot, q_start, q_control, q_end, None)
-    fk = ForwardKinematics(robot)
-    s = np.linspace(0.0, 1.0, SAMPLES + 1)
-    qs, dqs = move.q(s[:, None]), move.dq(s[:, None])
-    d2q = np.tile(2 * (move.q_start - 2 * move.q_control + move.q_end), (len(s), 1))
-    dp = np.array([fk.jacobian(q) @ d for q, d in zip(qs, dqs, strict=True)])  # p′(s) [m]
-    d2p = np.gradient(dp, s, axis=0)  # p″(s) [m]
-    samples = JointPathSamples(s, qs, dqs, d2q, np.linalg.norm(dp, axis=1), np.linalg.norm(d2p, axis=1))
-    move.profile, _ = time_path(samples, robot.limits, settings)
+    move.time(robot, settings)
     return move

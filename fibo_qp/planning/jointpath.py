@@ -54,29 +54,54 @@ class JointPathMove:
         self.start = self._fk.position(self.q_start)
         self.end = self._fk.position(self.q_end)
 
+    def q(self, a: float | np.ndarray) -> np.ndarray:
+        """q(α) = q_i + α·(q_f − q_i) [rad] (α a scalar, or shape (k, 1) for k points)."""
+        return self.q_start + a * self.delta
+
+    def dq(self, a: float | np.ndarray) -> np.ndarray:
+        """q′(α) = q_f − q_i [rad]."""
+        return self.delta
+
+    def d2q(self, a: float | np.ndarray) -> np.ndarray:
+        """q″(α) = 0 [rad]."""
+        return np.zeros_like(self.delta)
+
     @property
     def duration(self) -> float:
         """Duration T [s]."""
         return float(self.profile.duration)
 
     def reference(self, tau: float) -> TaskState:
-        """p_r = FK(q(α)) [m], ṗ_r = J(q(α))·(q_f − q_i)·α̇ [m/s] at ``tau`` [s] (the end itself once at rest)."""
+        """p_r = FK(q(α)) [m], ṗ_r = J(q(α))·q′(α)·α̇ [m/s] at ``tau`` [s] (the end itself once at rest)."""
         a, da, _ = self.profile.at(tau)
         if da == 0.0 and (a == 0.0 or a == 1.0):
             return TaskState(p=(self.start if a == 0.0 else self.end).copy(), dp=np.zeros(3))
-        q = self.q_start + a * self.delta
-        return TaskState(p=self._fk.position(q), dp=self._fk.jacobian(q) @ self.delta * da)
+        q = self.q(a)
+        return TaskState(p=self._fk.position(q), dp=self._fk.jacobian(q) @ self.dq(a) * da)
 
     def pen_axis(self, tau: float) -> np.ndarray | None:
         """No axis target of its own."""
         return None
 
     def joint_reference(self, tau: float) -> JointTrajectoryPoint:
-        """q_r = (1 − α)·q_i + α·q_f [rad], q̇_r = α̇·(q_f − q_i) [rad/s] at ``tau`` [s] (q_f itself once at rest)."""
+        """q_r = q(α) [rad], q̇_r = q′(α)·α̇ [rad/s] at ``tau`` [s] (q_f itself once at rest)."""
         a, da, _ = self.profile.at(tau)
         if da == 0.0 and a == 1.0:
             return JointTrajectoryPoint(q=self.q_end.copy(), dq=np.zeros_like(self.q_end))
-        return JointTrajectoryPoint(q=self.q_start + a * self.delta, dq=da * self.delta)
+        return JointTrajectoryPoint(q=self.q(a), dq=self.dq(a) * da)
+
+    def time(self, robot: Robot, settings: TimingSettings) -> None:
+        """Set :attr:`profile`: α(t) timed from the joint limits and ``settings.pen_speed`` [m/s] (module
+        docstring), on :data:`SAMPLES` intervals of α."""
+        fk = ForwardKinematics(robot)
+        s = np.linspace(0.0, 1.0, SAMPLES + 1)
+        qs = self.q(s[:, None])
+        dqs = np.array(np.broadcast_to(self.dq(s[:, None]), qs.shape))
+        d2qs = np.array(np.broadcast_to(self.d2q(s[:, None]), qs.shape))
+        dp = np.array([fk.jacobian(q) @ d for q, d in zip(qs, dqs, strict=True)])  # p′(s) [m]
+        d2p = np.gradient(dp, s, axis=0)  # p″(s) [m]
+        samples = JointPathSamples(s, qs, dqs, d2qs, np.linalg.norm(dp, axis=1), np.linalg.norm(d2p, axis=1))
+        self.profile, _ = time_path(samples, robot.limits, settings)
 
 
 def plan_joint_path(
@@ -90,14 +115,6 @@ def plan_joint_path(
 ) -> JointPathMove:
     """Time the joint-space move ``q_start`` → ``q_end`` [rad] (module docstring); ``settings.pen_speed`` caps the
     pen's speed along it [m/s]."""
-    fk = ForwardKinematics(robot)
-    s = np.linspace(0.0, 1.0, SAMPLES + 1)
-    q0, delta = np.asarray(q_start, dtype=float), np.asarray(q_end, dtype=float) - np.asarray(q_start, dtype=float)
-    qs = q0 + s[:, None] * delta
-    dp = np.array([fk.jacobian(q) @ delta for q in qs])  # p′(s) [m]
-    d2p = np.gradient(dp, s, axis=0)  # p″(s) [m]
-    samples = JointPathSamples(
-        s, qs, np.tile(delta, (len(s), 1)), np.zeros_like(qs), np.linalg.norm(dp, axis=1), np.linalg.norm(d2p, axis=1)
-    )
-    profile, _ = time_path(samples, robot.limits, settings)
-    return JointPathMove(kind, letter, stroke, robot, q0, q0 + delta, profile)
+    move = JointPathMove(kind, letter, stroke, robot, q_start, q_end, None)
+    move.time(robot, settings)
+    return move
