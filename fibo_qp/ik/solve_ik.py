@@ -96,12 +96,7 @@ class IKProblem:
         Returns:
             Whether the solver found a finite solution (``qp.status`` says more).
         """
-        self.objective.assemble(tasks, damping, qp)
-        self.bounds.assemble(self.configuration, self._default if limits is None else limits, dt, qp)
-        if constraints:
-            self._equalities(qp, constraints)
-        elif qp.A is not None:
-            qp.A = qp.b = None
+        self.build(qp, tasks, dt, damping, limits, constraints)
         self.qp = qp
         return qp.solve()
 
