@@ -10,7 +10,9 @@ simple bounds, and G and A as constraint rows. The same minimiser as mink's stac
 set is the same, and H is positive definite (damping > 0).
 
 Pitfall: ``daqp.solve`` needs C-contiguous arrays; given a strided view (a block of a larger matrix) it returns a
-wrong answer without a word. :class:`BoxQP` owns contiguous buffers for that reason.
+wrong answer without a word. :class:`BoxQP` owns contiguous buffers for that reason, and hands DAQP ``memoryview``
+objects of them, made once: the same memory, whose buffer DAQP's typed arguments acquire for fewer instructions
+than a NumPy array's.
 """
 
 from __future__ import annotations
@@ -121,6 +123,8 @@ class BoxQP:
         self.x = np.zeros(n)
         self._no_rows = np.zeros((0, n))
         self._sense = np.zeros(n, dtype=np.intc)
+        #: daqp.solve's arguments for the box alone: views of H, f, no rows, ub, lb, sense (the arrays' memory).
+        self._box_args = tuple(memoryview(a) for a in (self.H, self.f, self._no_rows, self.ub, self.lb, self._sense))
         self._options = SOLVER_OPTIONS.get(solver, {}) if options is None else options
         self._direct = solver == "daqp" and not self._options
         self._catch = check  # unchecked (mink's drop-in): let the solver's own errors through, as mink does
@@ -149,7 +153,7 @@ class BoxQP:
         """
         self._finite, self._raised = True, ""
         if self._direct and self.G is None and self.A is None:
-            x, _, exitflag, _ = daqp.solve(self.H, self.f, self._no_rows, self.ub, self.lb, self._sense)
+            x, _, exitflag, _ = daqp.solve(*self._box_args)
             self._exitflag = int(exitflag)
         elif self._direct:
             x, exitflag = self._solve_daqp_rows()
