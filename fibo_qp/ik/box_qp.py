@@ -80,7 +80,8 @@ def check_solver(name: object) -> str:
 class BoxQP:
     """A dense QP with box constraints, preallocated, solved in place.
 
-    Fill :attr:`H`, :attr:`f`, :attr:`lb` and :attr:`ub`, then call :meth:`solve`.
+    Fill :attr:`H`, :attr:`f`, :attr:`lb` and :attr:`ub` in place (DAQP reads these very arrays), then call
+    :meth:`solve`.
 
     Args:
         n: Number of variables.
@@ -95,6 +96,7 @@ class BoxQP:
         lb: Lower bounds on the variables, shape (n,) [rad].
         ub: Upper bounds on the variables, shape (n,) [rad].
         x: Last solution, shape (n,) [rad] (a new array after each successful solve).
+        x_values: The last solution as a list of floats (likewise).
         G: Inequality rows G Δq ≤ h besides the box, shape (m, n), or None.
         h: Their bounds, shape (m,), or None.
         A: Equality rows A Δq = b, shape (p, n), or None.
@@ -118,19 +120,28 @@ class BoxQP:
         self.Hf = np.zeros((n + 1, n))  # H's rows, then f: both C-contiguous views
         self.H, self.f = self.Hf[:n], self.Hf[n]
         self.H_diag = self.H.reshape(-1)[:: n + 1]
+        self._Hf_flat: Any = self.Hf.reshape(-1).data  # a memoryview of the same memory: floats by index
+        self._diagonal = range(0, n * n, n + 1)
         self.lb = np.full(n, -INF)
         self.ub = np.full(n, INF)
         self.x = np.zeros(n)
+        self.x_values = [0.0] * n
         self._no_rows = np.zeros((0, n))
         self._sense = np.zeros(n, dtype=np.intc)
         #: daqp.solve's arguments for the box alone: views of H, f, no rows, ub, lb, sense (the arrays' memory).
-        self._box_args = tuple(memoryview(a) for a in (self.H, self.f, self._no_rows, self.ub, self.lb, self._sense))
+        self._box_args = tuple(a.data for a in (self.H, self.f, self._no_rows, self.ub, self.lb, self._sense))
         self._options = SOLVER_OPTIONS.get(solver, {}) if options is None else options
         self._direct = solver == "daqp" and not self._options
         self._catch = check  # unchecked (mink's drop-in): let the solver's own errors through, as mink does
         self._exitflag: int | None = None
         self._finite = True
         self._raised = ""
+
+    def add_to_diagonal(self, mu: float) -> None:
+        """H += μ·I [cost/rad²], element by element (fewer instructions than ``H_diag += mu`` for small n)."""
+        flat = self._Hf_flat
+        for i in self._diagonal:
+            flat[i] += mu
 
     @property
     def status(self) -> str:
@@ -174,9 +185,10 @@ class BoxQP:
             self._exitflag = 1 if solution.found and x is not None else 0
         if self._exitflag <= 0:
             return False
-        self._finite = math.isfinite(sum(x.tolist()))  # inf or nan anywhere makes the sum so
+        values = x.tolist()
+        self._finite = math.isfinite(sum(values))  # inf or nan anywhere makes the sum so
         if self._finite:
-            self.x = x  # the solver's own new array
+            self.x, self.x_values = x, values  # the solver's own new array
         return self._finite
 
     def _solve_daqp_rows(self) -> tuple[np.ndarray, int]:

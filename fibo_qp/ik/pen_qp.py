@@ -22,6 +22,8 @@ the IK's two; :meth:`PenQP.assemble` returns False otherwise and the IK takes th
 
 from __future__ import annotations
 
+import struct
+from operator import lt, mul, sub
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -58,8 +60,8 @@ class PenQP:
             self._speeds[i] = v
         self._boxes: dict[tuple[float, float], tuple[Any, ...]] = {}
         self._inner: list[float] | None = None  # the last box's "no bound active" steps (active())
-        self._layouts: dict[int, tuple[np.ndarray, ...]] = {}
-        self._posture_key: Any = None
+        self._layouts: dict[int, tuple[Any, ...]] = {}
+        self._posture_key: tuple[list[float], float, np.ndarray | None] = ([], 0.0, None)  # cost, gain, rows
         self._posture_ac: list[float] = []  # C·α of the posture task
 
     def assemble(self, qp: BoxQP, dt: float, damping: float, same_attitude: bool = False) -> bool:
@@ -94,21 +96,21 @@ class PenQP:
         k = len(frame.r)
         layout = self._layouts.get(k)
         if layout is None:
-            W = np.zeros((k + self.nv, self.nv))
-            layout = self._layouts[k] = (W, np.zeros(k + self.nv), W[:k], W[k:])
-        W, we, W_frame, W_posture = layout
+            W, we = np.zeros((k + self.nv, self.nv)), np.zeros(k + self.nv)
+            layout = self._layouts[k] = (W, W.T, we, we.data, struct.Struct(f"{k + self.nv}d"), W[:k], W[k:])
+        W, WT, we, we_view, we_format, W_frame, W_posture = layout
         q = self._qpos.tolist()
         rhs, mu_posture = self._posture(W_posture, q)
         mu += mu_posture
         frame.write_rows(W_frame)
-        we[:] = frame.r + rhs
-        np.dot(W.T, W, out=qp.H)
+        we_format.pack_into(we_view, 0, *frame.r, *rhs)  # we = [r; rhs], fewer instructions than we[:] = list
+        np.dot(WT, W, out=qp.H)
         np.dot(we, W, out=qp.f)
-        qp.H_diag += mu
+        qp.add_to_diagonal(mu)
         self._box(qp, dt, q)
         return True
 
-    def _velocity_box(self, dt: float, g: float) -> tuple[list[float], list[float], list[tuple[float, float]], Any]:
+    def _velocity_box(self, dt: float, g: float) -> tuple[list[float], list[float], list[float], list[float], Any]:
         """The velocity box ±q̇_max·dt, the joint positions strictly inside which the range box is the looser one
         (g·(q_max − q) > q̇_max·dt and likewise below, with 1e-9 rad to spare for rounding), and the step sizes
         strictly inside which no velocity bound is active (|Δq| < q̇_max·dt − ACTIVE_TOL·q̇_max·dt, the rule of
@@ -120,14 +122,15 @@ class PenQP:
         limits = zip(self._lower, self._upper, vlb, vub, strict=True)
         inside = [(lo - v / g + 1e-9, hi - u / g - 1e-9) if g > 0 else (INF, -INF) for lo, hi, v, u in limits]
         inner = None if INF in vub else [u - ACTIVE_TOL * u for u in vub]  # Bounds.active's hi − tol
-        return vlb, vub, inside, inner
+        return vlb, vub, [lo for lo, _ in inside], [hi for _, hi in inside], inner
 
-    def active(self, dq: np.ndarray) -> tuple[bool, bool]:
+    def active(self, dq: np.ndarray, values: list[float] | None = None) -> tuple[bool, bool]:
         """:meth:`Bounds.active <fibo_qp.ik.limits.Bounds.active>` at the step ``dq`` [rad], at once when the box
-        of the last :meth:`assemble` was the velocity box and ``dq`` is well inside it."""
+        of the last :meth:`assemble` was the velocity box and ``dq`` is well inside it (``values``: dq as floats,
+        if the caller has them)."""
         inner = self._inner
-        if inner is not None and all([-t < x < t for x, t in zip(dq.tolist(), inner, strict=True)]):
-            return False, False
+        if inner is not None and all(map(lt, map(abs, dq.tolist() if values is None else values), inner)):
+            return False, False  # −t < x < t for every joint: |x| < t
         return self._bounds.active(dq)
 
     def _posture(self, W_posture: np.ndarray, q: list[float]) -> tuple[list[float], float]:
@@ -136,13 +139,12 @@ class PenQP:
         task = self.ik.posture_task
         if task.target_q is None:
             raise TargetNotSet(task.__class__.__name__)
-        cost = task.cost.tolist()
-        key = (cost, task.gain, id(W_posture))
-        if key != self._posture_key:
+        cost, (held, gain, rows) = task.cost.tolist(), self._posture_key
+        if cost != held or task.gain != gain or W_posture is not rows:
             W_posture[:] = np.diag(task.cost)
             self._posture_ac = (task.gain * task.cost).tolist()  # C·α
-            self._posture_key = key
-        rhs = [a * (x - t) for a, x, t in zip(self._posture_ac, q, task.target_q.tolist(), strict=True)]
+            self._posture_key = (cost, task.gain, W_posture)
+        rhs = list(map(mul, self._posture_ac, map(sub, q, task.target_q.tolist())))  # C·α·(q − q*)
         if task.lm_damping:
             return rhs, task.lm_damping * sum([r * r for r in rhs])
         return rhs, 0.0
@@ -154,8 +156,8 @@ class PenQP:
         box = self._boxes.get((dt, g))
         if box is None:
             box = self._boxes[(dt, g)] = self._velocity_box(dt, g)
-        vlb, vub, inside, inner = box
-        if all([a < x < b for x, (a, b) in zip(q, inside, strict=True)]):  # far from every range bound
+        vlb, vub, inside_lo, inside_hi, inner = box
+        if all(map(lt, inside_lo, q)) and all(map(lt, q, inside_hi)):  # far from every range bound
             ub, lb = vub, vlb
             self._inner = inner
         else:

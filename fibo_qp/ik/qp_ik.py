@@ -264,7 +264,7 @@ class QPInverseKinematics:
         solved = qp.solve() if self.pen_path else self._problem.solve_dq(qp, self._tasks, dt, damping, self.limits)
         if not solved:
             raise self._failure(qp.status)
-        vel, rng = self._pen_qp.active(qp.x) if self.pen_path else self.bounds.active(qp.x)
+        vel, rng = self._pen_qp.active(qp.x, qp.x_values) if self.pen_path else self.bounds.active(qp.x)
         self.steps += 1
         self.velocity_limited_steps += vel
         self.range_limited_steps += rng
