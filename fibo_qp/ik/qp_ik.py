@@ -104,7 +104,7 @@ class QPInverseKinematics:
         self._tasks: list[mink.Task] = []
         self._update_tasks()
         self._pen_qp = PenQP(self)
-        self.pen_path = False
+        self.pen_path, self._dt = False, (0.0, np.array(0.0))  # dt [s] and as a 0-d array (Δq / dt: same quotients)
         self.steps = 0
         self.velocity_limited_steps = 0
         self.range_limited_steps = 0
@@ -237,7 +237,9 @@ class QPInverseKinematics:
         dq = self._solve(dt, same_attitude=self._held_quat is None)
         qpos += dq  # hinge and slide joints: qpos and dof addresses coincide
         self._forward()
-        return JointTrajectoryPoint(q=q_r, dq=dq / dt if self._in_order else dq[self._dof_adr] / dt)
+        if dt != self._dt[0]:  # dividing by a 0-d array takes fewer instructions than by a Python float
+            self._dt = (dt, np.array(dt))
+        return JointTrajectoryPoint(q=q_r, dq=dq / self._dt[1] if self._in_order else dq[self._dof_adr] / dt)
 
     def _forward(self) -> None:
         """The configuration's forward kinematics, as ``mink.Configuration.update`` runs it."""
