@@ -105,9 +105,7 @@ class QPInverseKinematics:
         self._update_tasks()
         self._pen_qp = PenQP(self)
         self.pen_path, self._dt = False, (0.0, np.array(0.0))  # dt [s] and as a 0-d array (Δq / dt: same quotients)
-        self.steps = 0
-        self.velocity_limited_steps = 0
-        self.range_limited_steps = 0
+        self.steps = self.velocity_limited_steps = self.range_limited_steps = 0
         self.reset(robot.q_home)
 
     def reset(self, q: npt.ArrayLike) -> None:
@@ -125,7 +123,8 @@ class QPInverseKinematics:
         self._site_xmat = cfg.data.site_xmat[self.robot.pen_site_id]
         self.pen_task.set_target_from_configuration(cfg)
         self._target = self.pen_task.transform_target_to_world.wxyz_xyz  # type: ignore[union-attr]
-        self._target_quat, self._target_pos = self._target[:4], self._target[4:]
+        xyz = self._target[4:].data.cast("B").cast("d")  # the target position [m], as a memoryview of floats
+        self._target_quat, self._target_xyz = self._target[:4], xyz
 
     @property
     def q(self) -> np.ndarray:
@@ -208,13 +207,14 @@ class QPInverseKinematics:
         The pen task's target attitude is the held one, or else the pen's current one, whatever the orientation
         cost (mink's frame error couples position and attitude: a stale attitude would bend the position task).
         """
-        self._target_pos[:] = p
+        x, y, z = p.tolist() if isinstance(p, np.ndarray) else p
+        self._target_xyz[0], self._target_xyz[1], self._target_xyz[2] = x, y, z  # fewer instructions than [:] = p
         if self._held_quat is not None:
             self._target_quat[:] = self._held_quat
         else:
             mujoco.mju_mat2Quat(self._target_quat, self._site_xmat)
         if self._plane_on:
-            n, (x, y, z) = self._normal, (p.tolist() if isinstance(p, np.ndarray) else p)
+            n = self._normal
             self.plane_task.target_distance = n[0] * x + n[1] * y + n[2] * z - self.plane_task.offset
 
     def step(self, ref: TaskState, ref_next: TaskState, dt: float) -> JointTrajectoryPoint:
