@@ -142,5 +142,29 @@ def test_active_agrees_with_the_bounds_rule(lab_arm: Robot) -> None:
         for scale in (0.5, 1.0 - 1e-12, 1.0, 1.0 + 1e-12, -1.0, -(1.0 + 1e-12)):
             dq = np.where(rng.random(3) < 0.5, scale, 0.3) * edge
             assert ik._pen_qp.active(dq) == ik.bounds.active(dq), (scale, dq)
+            assert ik._pen_qp.active(dq, dq.tolist()) == ik.bounds.active(dq), (scale, dq)
         quick += ik._pen_qp._inner is not None
     assert 10 <= quick < 40  # both the quick answer and the full rule were exercised
+
+
+def test_box_qp_hands_daqp_its_own_arrays(lab_arm: Robot) -> None:
+    """BoxQP's memoryviews are its arrays' memory: the same minimiser as daqp.solve on the arrays, to the bit;
+    H + μ·I element by element is NumPy's; x_values are x's floats."""
+    import daqp
+
+    fk = ForwardKinematics(lab_arm)
+    ik = QPInverseKinematics(lab_arm)
+    rng = np.random.default_rng(25)
+    qp = BoxQP(3)
+    for _ in range(20):
+        random_state(ik, fk, rng)
+        assert ik._pen_qp.assemble(qp, DT, 1e-6)
+        mu = float(rng.uniform(1e-6, 1e-2))
+        expected = qp.H + mu * np.eye(3)
+        qp.add_to_diagonal(mu)
+        np.testing.assert_array_equal(qp.H, expected)
+        assert qp.solve()
+        x, _, exitflag, _ = daqp.solve(qp.H.copy(), qp.f.copy(), np.zeros((0, 3)), qp.ub.copy(), qp.lb.copy())
+        assert exitflag == 1
+        np.testing.assert_array_equal(qp.x, x)
+        assert qp.x_values == x.tolist()
