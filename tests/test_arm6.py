@@ -417,7 +417,7 @@ def test_every_stroke_inked_and_no_ink_elsewhere(drawn: Drawn) -> None:
     """Recomputed from the trace: ink (the pen within 1 mm of the plane) lies on the strokes and covers them."""
     job, trace = drawn.job, drawn.trace
     canvas = job.canvas
-    assert [(ws.letter, ws.stroke) for ws in job.strokes] == [("B", 0), ("B", 1), ("O", 0)]
+    assert sorted((ws.letter, ws.stroke) for ws in job.strokes) == [("B", 0), ("B", 1), ("O", 0)]  # each once
     ink = canvas.to_plane(trace.p[np.abs(canvas.distance(trace.p)) <= 1e-3])
     intended = [canvas.to_plane(ws.sample(1e-4)) for ws in job.strokes]
     assert nearest(ink, np.concatenate(intended)).max() <= 5e-4  # [m]

@@ -62,7 +62,9 @@ def test_figures_recomputed_from_the_trace(drawn: tuple[str, Path, int]) -> None
     assert travel["after"] <= travel["before"] + 1e-12
     ends = [(np.array(s.points[0]), np.array(s.points[-1])) for s in strokes.strokes]
     hops = sum(np.linalg.norm(b[0] - a[1]) for a, b in itertools.pairwise(ends))
-    assert travel["after"] == pytest.approx(hops, abs=1e-9)  # the strokes in the order drawn
+    home = trace.p[0]  # the run starts at rest at home
+    legs = np.linalg.norm(ends[0][0] - home) + np.linalg.norm(home - ends[-1][1])
+    assert travel["after"] == pytest.approx(hops + legs, abs=1e-9)  # from home, the strokes as drawn, back home
 
 
 def test_labels_and_documents(drawn: tuple[str, Path, int]) -> None:

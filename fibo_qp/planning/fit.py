@@ -49,7 +49,7 @@ class Planned:
         scale: The size used [m] (letter height, or SVG height).
         moves: The timed plan.
         fit: What fitting changed (``letter_height``/``scale``, ``origin``, ``reason``), or None.
-        travel: Pen-up travel [m] between strokes, ``{"before", "after"}`` ordering.
+        travel: Pen-up travel [m] from home, between the strokes and back home, ``{"before", "after"}`` ordering.
     """
 
     strokes: list[Any]
@@ -226,8 +226,8 @@ def plan_drawing(
 
     def attempt(c: Canvas, s: float) -> tuple[list[Any], list[Any], dict[str, float]]:
         given = make(c, s)
-        strokes = order_strokes(given) if order else given
-        travel = {"before": travel_length(given), "after": travel_length(strokes)}
+        strokes = order_strokes(given, p_home, seams=True) if order else given
+        travel = {"before": travel_length(given, p_home), "after": travel_length(strokes, p_home)}
         return strokes, preflight(build_plan(strokes, c.normal, c.lift, p_home, **dict(plan_options or {})), c), travel
 
     try:
@@ -238,7 +238,7 @@ def plan_drawing(
     if canvas.fit == "none":
         raise failure  # the preflight's message names the plan's farthest point out of reach and by how much
     given = make(canvas, scale)
-    given = order_strokes(given) if order else given  # the travel between strokes as the plan will have it
+    given = order_strokes(given, p_home, seams=True) if order else given  # the travel as the plan will have it
     test = reach()
     spacing = 0.00025 if test.exact else 0.008  # [m]: chords of 0.25 mm stray ≤ 6 µm from arcs of ≥ 1.4 mm radius
     search = _Search(_shape(given, canvas, scale, spacing), canvas, test, p_home, _arm(robot))
