@@ -43,7 +43,7 @@ def _dist_to_polyline(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
 # --- geometry ------------------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("d", [0.004, 0.014, 0.0208, 0.035, 0.071])
+@pytest.mark.parametrize("d", [1e-5, 0.001, 0.0029, 0.004, 0.014, 0.0208, 0.035, 0.071])
 def test_hops_keep_the_clearance_rule_and_leave_along_the_normal(d: float) -> None:
     a = np.array([0.15, -0.02, 0.0])
     b = a + d * np.array([0.6, 0.8, 0.0])
@@ -232,7 +232,7 @@ def test_a_stroke_starting_where_the_last_ended_is_drawn_on_without_a_hop(hops: 
     assert (first.letter, first.stroke, second.letter, second.stroke) == ("L", 0, "L", 1)
 
 
-def test_a_stroke_starting_a_millimetre_away_rises_only_clear_of_the_ink() -> None:
+def test_a_stroke_starting_a_millimetre_away_is_reached_by_a_low_arch_clear_of_the_ink() -> None:
     from fibo_qp.planning.blended import blended_plan
     from fibo_qp.strokes import Stroke
 
@@ -243,10 +243,16 @@ def test_a_stroke_starting_a_millimetre_away_rises_only_clear_of_the_ink() -> No
         [Stroke("L", 0, [Line(a, b)]), Stroke("L", 1, [Line(b2, c)])], N, LIFT, a + np.array([0, 0.05, 0.08]), 0.01
     )
     kinds = [m.kind for m in moves]
-    assert kinds == ["travel", "draw", "raise", "travel", "lower", "draw", "home"]
-    up, down = moves[2], moves[4]
-    np.testing.assert_allclose(up.end, b + 2 * NORMAL_LEG * N, atol=1e-12)  # 3 mm up, straight, and back down
-    np.testing.assert_allclose(down.end, b2, atol=1e-12)
+    assert kinds == ["travel", "draw", "travel", "draw", "home"]  # one move: no stop above the paper
+    hop = moves[2]
+    heights = []
+    for path in (hop.segment, *hop.alternatives):  # the plan times each and keeps the fastest
+        pts = np.vstack([sample(seg, 1e-5) for seg in path.segments])
+        np.testing.assert_allclose(pts[[0, -1]], [b, b2], atol=1e-12)
+        r = np.minimum(np.linalg.norm(pts[:, :2] - b[:2], axis=1), np.linalg.norm(pts[:, :2] - b2[:2], axis=1))
+        assert not np.any((pts[:, 2] < NORMAL_LEG - 1e-9) & (r > 1e-9))  # along the normal for the first/last 1.5 mm
+        heights.append(pts[:, 2].max())
+    assert min(heights) == pytest.approx(2 * NORMAL_LEG, abs=1e-9)  # the lowest: 3 mm up (the rule allows any)
     assert 2 * NORMAL_LEG > 1e-3 + 1e-3  # more than the ink distance plus a millimetre of tracking margin
 
 
@@ -274,15 +280,15 @@ def test_fibo_job_lower_bound_is_below_the_simulation_and_comes_from_the_model_l
     text, letters, report, trace, _ = fibo
     job = prepare(text)
     bound = job_lower_bound(job, _bound(text, letters), step=0.05, tol=0.02)
-    assert bound.total_s < report["duration_s"]  # 8.8 s against 11.5 s
+    assert bound.total_s < report["duration_s"]  # 8.7 s against 11.0 s
     draw = trace.state == "DRAW"
     edges = np.flatnonzero(np.diff(draw.astype(int)))
     starts, stops = trace.t[edges[draw[edges + 1]] + 1], trace.t[edges[~draw[edges + 1]] + 1]
-    assert len(stops) - 1 == len(bound.hops) == 5
+    assert len(stops) - 1 == len(bound.hops) == 4  # B:1 is drawn into B:0 without a hop
     for t_stop, t_start, hop in zip(stops[:-1], starts[1:], bound.hops, strict=True):
         assert t_start - t_stop >= hop["bound_s"]  # every hop of the simulation takes at least its bound
     assert starts[0] - trace.t[0] >= bound.start_s and trace.t[-1] - stops[-1] >= bound.home_s
-    assert sum(h["far"] for h in bound.hops) == 2 and 0.3 < bound.hop_s < 0.66  # TOPP-RA on our own hop: 0.66 s
+    assert sum(h["far"] for h in bound.hops) == 4 and 0.3 < bound.hop_s < 0.66  # TOPP-RA on our own hop: 0.66 s
     # From the model: velocity limits = the actuators' ctrlrange, accelerations = its custom numeric.
     m = job.robot.model
     v, a = m.actuator_ctrlrange[:, 1], m.numeric("acceleration_limit").data

@@ -14,7 +14,10 @@ Candidates (the plan times each and keeps the fastest, :func:`fibo_qp.planning.p
   lift − :data:`NORMAL_LEG` (quarter circles when the hop is long enough; sides inclined toward the middle, with
   the top reached within ``lift`` of A and B, measured 2-8 % slower on FIBO's hops, and were dropped);
 - for a short hop (d ≤ 2·lift: every point between A and B is within ``lift`` of one of them) a lower tent
-  (0, 0) → (0, z₁) → (d/2, h) → (d, z₁) → (d, 0).
+  (0, 0) → (0, z₁) → (d/2, h) → (d, z₁) → (d, 0), and a low box (0, 0) → (0, 2·NORMAL_LEG) → (d, 2·NORMAL_LEG) →
+  (d, 0), whose top corners are rounded with up to d/2 (an arch on two legs along the normal when d is under
+  2·NORMAL_LEG: the dot of an i, a colon; such a hop was three straight moves, 2·NORMAL_LEG up, across and down,
+  stopping at both top corners: 0.37-0.52 s for gaps of 2 µm-2.9 mm on the lab arm, 0.35-0.36 s as one move).
 
 The first move (from home) and the last (back home) are the polyline home → B + lift·n → B (or A → A + lift·n →
 home), its corner rounded likewise.
@@ -94,7 +97,7 @@ def hop_candidates(a: np.ndarray, b: np.ndarray, normal: np.ndarray, lift: float
     """
     a, b, n = (np.asarray(x, dtype=float) for x in (a, b, normal))
     d = float(np.linalg.norm(b - a))
-    if lift <= 2.0 * NORMAL_LEG or d < 2.0 * NORMAL_LEG:
+    if lift <= 2.0 * NORMAL_LEG or d <= JOIN_DISTANCE:
         return []
     u = (b - a) / d
 
@@ -106,6 +109,8 @@ def hop_candidates(a: np.ndarray, b: np.ndarray, normal: np.ndarray, lift: float
         ([at(0, 0), at(0, lift), at(d, lift), at(d, 0)], [top, top]),
     ]
     if d <= 2.0 * lift:
+        low = 2.0 * NORMAL_LEG
+        shapes.append(([at(0, 0), at(0, low), at(d, low), at(d, 0)], [math.inf, math.inf]))
         for h in sorted({min(max(d / 2.0, 3.0 * NORMAL_LEG), lift), min(max(0.5 * lift, 3.0 * NORMAL_LEG), lift)}):
             z1 = max(0.3 * h, 2.0 * NORMAL_LEG)
             if z1 < h:
