@@ -56,6 +56,25 @@ def test_static_target_reached_with_decreasing_error(
     assert ik.velocity_limited_steps >= 120
 
 
+def test_lab_arm_config_reaches_a_point_near_full_stretch_within_the_proximity_tolerance(
+    lab_arm: Robot, fk: ForwardKinematics
+) -> None:
+    """The lab arm's configured posture cost leaves the QP's reference within scheduler.epsilon of a still target
+    near full stretch (the end of the 'p' of "fibo qp" in futural at 40 mm, which faulted with posture_cost 1e-3:
+    the reference held 0.12 mm short, the proximity detector never fired)."""
+    from fibo_qp.planning.prepare import setup
+
+    config, robot, _ = setup(None, None)
+    assert robot.joint_names == lab_arm.joint_names
+    settings = IKSettings.from_mapping(config["ik"])
+    epsilon = float(config["scheduler"]["epsilon"])
+    target = np.array([0.20333333, 0.17976190, 0.0])
+    ik = QPInverseKinematics(lab_arm, settings)
+    for _ in range(3000):
+        ik.step(still(target), still(target), DT)
+    assert float(np.linalg.norm(fk.position(ik.q) - target)) < 0.1 * epsilon
+
+
 # -- limits ------------------------------------------------------------------------------------------------------
 
 
