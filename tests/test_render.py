@@ -218,3 +218,18 @@ def test_pruned_path_errors_equal_the_brute_force(run: tuple[Path, Path]) -> Non
     world = c.origin + uv[:, :1] * c.u + uv[:, 1:] * c.v + rng.normal(0.0, 0.001, (3000, 1)) * c.normal
     brute = np.min([point_to_polyline(uv, c.to_plane(s.points)) for s in strokes.strokes], axis=0)
     np.testing.assert_allclose(path_errors(world, strokes), brute, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("vmax", [6.44123215558968, 0.3, 0.25, 1e3])
+def test_ink_colormap_takes_any_largest_error(vmax: float) -> None:
+    """The colour stops rise from 0 to 1 whatever the run's largest error [mm]: with 6.44123215558968 mm against a
+    0.3 mm budget, budget/vmax·3/3 came out one ulp above budget/vmax and matplotlib refused the map."""
+    from matplotlib.colors import to_rgba
+
+    from fibo_qp.viz.drawing import INK, OVER, error_colormap
+
+    cmap = error_colormap(vmax, 0.3)
+    f = min(1.0, 0.3 / vmax)
+    np.testing.assert_allclose(cmap(0.0), to_rgba(INK[0]))
+    if f < 1.0:
+        np.testing.assert_allclose(cmap(1.0), to_rgba(OVER[1]))

@@ -49,7 +49,7 @@ def path_errors(points: np.ndarray, strokes: Strokes) -> np.ndarray:
 def error_colormap(vmax: float, budget: float) -> LinearSegmentedColormap:
     """The ink's colours over 0..``vmax`` [mm]: :data:`INK` up to ``budget`` [mm], :data:`OVER` above it."""
     f = min(1.0, budget / vmax)
-    stops = [(f * i / (len(INK) - 1), c) for i, c in enumerate(INK)]
+    stops = [(f * (i / (len(INK) - 1)), c) for i, c in enumerate(INK)]  # the last exactly f: f·3/3 may exceed f
     if f < 1.0:
         stops += [(f, OVER[0]), (1.0, OVER[1])]
     return LinearSegmentedColormap.from_list("ink_error", stops)
