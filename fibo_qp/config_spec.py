@@ -82,6 +82,7 @@ SPEC: dict[str, Key] = {
     "ik.velocity_limit_scale": Key("float", "fraction"),
     "trajectory.pen_speed": Key("float", "positive"),
     "trajectory.travel_speed": Key("float", "positive"),
+    "trajectory.travel_jerk": Key("float", "positive"),
     "trajectory.pen_acceleration": Key("float", "positive"),
     "trajectory.pen_jerk": Key("float", "positive"),
     "trajectory.joint_limit_margin": Key("float", "fraction"),

@@ -45,7 +45,8 @@ trajectory:
   pen_speed: 0.1           # pen speed limit [m/s] while drawing, lowering and raising
   travel_speed: 0.2        # pen speed limit [m/s] on pen-up moves across the canvas (travel, home)
   pen_acceleration: 1.0    # pen acceleration limit [m/s²]
-  pen_jerk: 30.0           # pen jerk limit [m/s³]
+  pen_jerk: 30.0           # pen jerk limit [m/s³] while drawing, lowering and raising
+  travel_jerk: 100.0       # pen jerk limit [m/s³] on pen-up moves across the canvas (travel, home)
   joint_limit_margin: 0.9  # fraction of each joint's velocity and acceleration limit that timing may use
   samples_per_segment: 32  # samples of a segment's joint-space image used to time it
   hops: blended            # blended: raise, travel and lower as one smooth move (within `lift` of the stroke ends the

@@ -203,7 +203,25 @@ def test_fibo_blended_hops_keep_the_rule_and_the_job_time_ratio(fibo: tuple) -> 
     assert not {"RAISE", "LOWER", "PEN_UP", "PEN_DOWN"} & set(trace.state)  # every hop blended
     _check_trace(report, trace, strokes)
     ratio = report["duration_s"] / _bound(text, letters)
-    assert ratio <= 2.35  # measured 2.26 (2.67 with straight hops)
+    assert ratio <= 2.18  # measured 2.10 (2.67 with straight hops)
+
+
+def test_hershey_text_job_time_ratio_and_the_rules(tmp_path: Path) -> None:
+    """A Hershey text (futural, 20 mm letters): the rules recomputed from the trace, and the whole job within 1.6×
+    its pen-down bound (TOPP-RA, full joint limits, rest at the glyphs' corners)."""
+    import bench_timing
+
+    config = tmp_path / "small.yaml"
+    config.write_text("canvas:\n  letter_height: 0.02\n")
+    out = tmp_path / "out"
+    assert main(["draw", "FRA333 LAB4", "--font", "futural", "--config", str(config), "--out", str(out)]) == 0
+    report = json.loads((out / "report.json").read_text())
+    strokes = json.loads((out / "strokes.json").read_text())
+    _check_trace(report, read_trace(out / "trace.csv"), strokes)
+    overrides = {"text": {"font": "futural"}, "canvas": {"letter_height": 0.02}}
+    bound = bench_timing.run("FRA333 LAB4", overrides=overrides)["total"]["bound_s"]
+    assert report["max_path_error_mm"] <= 0.1  # measured 0.083
+    assert report["duration_s"] / bound <= 1.6  # measured 1.59 (2.83 with straight hops, no cornering)
 
 
 def test_polyline_text_flows_through_its_corners(polyline: tuple) -> None:

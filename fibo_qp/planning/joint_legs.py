@@ -15,8 +15,6 @@ the plane, as the blended hops do) and every sample is within the joint ranges.
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 
 from fibo_qp.analysis.clearance import clearance_deficit, height_and_offsets
@@ -81,7 +79,7 @@ def joint_space_legs(
     if len(timed) < 2:
         return timed
     fk = ForwardKinematics(robot)
-    pen_up = dataclasses.replace(timing, pen_speed=travel_speed)
+    pen_up = timing.pen_up(travel_speed)
     out = list(timed)
     for index, anchor_end in ((0, "end"), (len(out) - 1, "start")):
         move = out[index]

@@ -16,7 +16,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -192,7 +191,7 @@ def plan_lab(
         (i + 1, MoveSpec(kind, Line(pts[i], pts[i + 1]), "", stroke))
         for i, (kind, stroke) in zip(keep, _labels(lab, keep), strict=True)
     ]
-    pen_up = dataclasses.replace(timing, pen_speed=travel_speed)
+    pen_up = timing.pen_up(travel_speed)
     q_prev = planner.q_start
     for index, spec in specs:
         i = index - 1

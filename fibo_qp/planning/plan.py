@@ -166,7 +166,8 @@ def time_plan(
     configuration the previous one ends at (the first with ``q_start``, default the robot's home).
 
     Pen-up moves across the canvas (``travel`` and ``home``) may use their own pen speed limit ``travel_speed``
-    [m/s]; the pen-down, lower and raise moves keep ``settings.pen_speed``. ``limits`` are the joint limits the
+    [m/s] and then ``settings.travel_jerk`` (:meth:`TimingSettings.pen_up`); the pen-down, lower and raise moves
+    keep ``settings.pen_speed`` and ``settings.pen_jerk``. ``limits`` are the joint limits the
     timing keeps (default the robot's; :func:`fibo_qp.planning.timed.timing_limits` gives those the QP enforces).
     With ``far``, an out-of-reach plan is reported at its farthest point out of reach (not the first one found).
 
@@ -180,7 +181,7 @@ def time_plan(
             letter, the stroke, the point and by how much.
     """
     timed: list[TimedMove] = []
-    fast = settings if travel_speed is None else dataclasses.replace(settings, pen_speed=travel_speed)
+    fast = settings if travel_speed is None else settings.pen_up(travel_speed)
     q_seed = robot.q_home if q_start is None else np.asarray(q_start, dtype=float)
     joint_limits = robot.limits if limits is None else limits
     for move in moves:

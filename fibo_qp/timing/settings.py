@@ -22,6 +22,7 @@ class TimingSettings:
         pen_speed: Pen speed limit [m/s].
         pen_acceleration: Pen acceleration limit [m/s²].
         pen_jerk: Pen jerk limit [m/s³].
+        travel_jerk: Pen jerk limit [m/s³] of the pen-up moves across the canvas (:meth:`pen_up`).
         joint_limit_margin: Fraction of each joint's velocity and acceleration limit timing may use, in (0, 1].
         samples_per_segment: Intervals sampled along a path to time it (≥ 1; both ends are sampled).
 
@@ -34,9 +35,10 @@ class TimingSettings:
     pen_jerk: float
     joint_limit_margin: float
     samples_per_segment: int
+    travel_jerk: float = 100.0
 
     def __post_init__(self) -> None:
-        for key in ("pen_speed", "pen_acceleration", "pen_jerk"):
+        for key in ("pen_speed", "pen_acceleration", "pen_jerk", "travel_jerk"):
             value = getattr(self, key)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < math.inf:
                 raise ConfigError(f"trajectory.{key}: must be a positive finite number, not {value!r}")
@@ -60,6 +62,12 @@ class TimingSettings:
             raise ConfigError(f"trajectory: unknown key(s) {unknown}; known: {sorted(defaults)}")
         merged = {**defaults, **section}
         return cls(**{f.name: merged[f.name] for f in dataclasses.fields(cls)})
+
+    def pen_up(self, travel_speed: float) -> TimingSettings:
+        """The settings of a pen-up move across the canvas (a hop, the ways from and back to home): the pen speed
+        limit ``travel_speed`` [m/s] and the jerk limit ``travel_jerk``. The pen's jerk limit keeps the ink smooth;
+        off the paper the joints' limits are what matters, and a hop timed at ``pen_jerk`` was limited by it."""
+        return dataclasses.replace(self, pen_speed=travel_speed, pen_jerk=self.travel_jerk)
 
     @classmethod
     def default(cls) -> TimingSettings:
