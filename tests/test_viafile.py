@@ -44,8 +44,8 @@ def test_plan_then_run_reproduces_draw(tmp_path: Path, capsys: pytest.CaptureFix
     np.testing.assert_array_equal(a.state, b.state)
     np.testing.assert_array_equal(a.letter, b.letter)
     np.testing.assert_array_equal(a.stroke, b.stroke)
-    np.testing.assert_allclose(b.q, a.q, atol=1e-7)  # [rad]: the file's points are rounded to 1 nm
-    np.testing.assert_allclose(b.p_ref, a.p_ref, atol=1e-7)  # [m]
+    np.testing.assert_allclose(b.q, a.q, atol=1e-9)  # [rad]: the file holds every number to the last bit
+    np.testing.assert_allclose(b.p_ref, a.p_ref, atol=1e-9)  # [m]
     strokes_a = json.loads((tmp_path / "draw" / "strokes.json").read_text())["strokes"]
     strokes_b = json.loads((tmp_path / "run" / "strokes.json").read_text())["strokes"]
     assert [(s["letter"], s["stroke"]) for s in strokes_a] == [(s["letter"], s["stroke"]) for s in strokes_b]

@@ -48,7 +48,15 @@ MOVE_KEYS = {"kind", "mode", "to", "pen_down", "duration", "letter", "stroke", "
 
 
 def _floats(x: np.ndarray) -> list[float]:
+    """A point for a message, to the nanometre."""
     return [float(round(v, 9)) for v in x]
+
+
+def _exact(x: np.ndarray) -> list[float]:
+    """A point for the file, every float to the last bit (YAML writes the shortest text that reads back the same):
+    rounded, a point 1e-13 m off moved a sample of the timing grid across a segment joint, and one hop of ``run``
+    took 1.3 µs longer than in ``draw``."""
+    return [float(v) for v in x]
 
 
 def segments_of(move: MoveSpec) -> list[Segment]:
@@ -79,15 +87,15 @@ def plan_document(moves: list[Any], text: str, robot: str, start: np.ndarray) ->
             path: list[Any] = []
             for seg in segs:
                 if isinstance(seg, Arc):
-                    path.append({"arc": {"via": _floats(seg.via), "to": _floats(seg.end)}})
+                    path.append({"arc": {"via": _exact(seg.via), "to": _exact(seg.end)}})
                 else:
-                    path.append(_floats(seg.end))
+                    path.append(_exact(seg.end))
             entry["path"] = path
-        entry["to"] = _floats(m.end)
+        entry["to"] = _exact(m.end)
         entry["pen_down"] = m.pen_down
-        entry["duration"] = float(round(tm.duration, 9))  # to 1 ns, as the points to 1 nm: run reproduces draw
+        entry["duration"] = float(tm.duration)  # to the last bit, as the points: run reproduces draw
         out.append(entry)
-    return {"format": FORMAT, "text": text, "robot": robot, "start": _floats(start), "moves": out}
+    return {"format": FORMAT, "text": text, "robot": robot, "start": _exact(start), "moves": out}
 
 
 class _FlowLists(yaml.SafeDumper):
