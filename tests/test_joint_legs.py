@@ -19,7 +19,7 @@ def test_fibo_legs_go_in_joint_space_and_are_faster(plans: tuple) -> None:
     joint, task = plans
     for i in (0, -1):
         assert joint.moves[i].reached_in_joint_space and not task.moves[i].reached_in_joint_space
-        assert joint.moves[i].duration < task.moves[i].duration - 0.01  # 0.954 vs 0.971 s, 0.981 vs 1.013 s
+        assert joint.moves[i].duration < task.moves[i].duration - 0.01  # 0.935 vs 0.955 s, 0.964 vs 0.991 s
     assert [m.duration for m in joint.moves[1:-1]] == [m.duration for m in task.moves[1:-1]]  # the rest unchanged
 
 

@@ -93,7 +93,7 @@ def plan_document(moves: list[Any], text: str, robot: str, start: np.ndarray) ->
             entry["path"] = path
         entry["to"] = _exact(m.end)
         entry["pen_down"] = m.pen_down
-        entry["duration"] = float(tm.duration)  # to the last bit, as the points: run reproduces draw
+        entry["duration"] = float(round(tm.duration, 9))  # to 1 ns: readable, and within what the timing resolves
         out.append(entry)
     return {"format": FORMAT, "text": text, "robot": robot, "start": _exact(start), "moves": out}
 
