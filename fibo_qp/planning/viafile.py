@@ -54,8 +54,8 @@ def _floats(x: np.ndarray) -> list[float]:
 
 def _exact(x: np.ndarray) -> list[float]:
     """A point for the file, every float to the last bit (YAML writes the shortest text that reads back the same):
-    rounded, a point 1e-13 m off moved a sample of the timing grid across a segment joint, and one hop of ``run``
-    took 1.3 µs longer than in ``draw``."""
+    rounded, even to 1e-12 m, one hop of ``fibo-qp plan FI`` was timed 1.3 µs longer by ``run`` than by ``draw``
+    (the sampled timing is not continuous in the path at that scale), and ``run`` no longer reproduced ``draw``."""
     return [float(v) for v in x]
 
 
