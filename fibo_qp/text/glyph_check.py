@@ -132,43 +132,56 @@ class Checker:
         return entries
 
     def check_arc(self, start: Point, via: Point, to: Point, i: int, j: int) -> None:
-        s, b, t = format_value(list(start)), format_value(list(via)), format_value(list(to))
         if dist(via, start) <= POINT_TOLERANCE:
             raise self.fail(
-                f"arc via {b} equals the arc's start (the previous point): move via onto the arc, between "
-                "its start and its end",
+                f"arc via {format_value(list(via))} equals the arc's start (the previous point): move via onto the "
+                "arc, between its start and its end",
                 i,
                 j,
             )
         if dist(to, start) <= POINT_TOLERANCE:
             raise self.fail(
-                f"arc to {t} equals the arc's start (the previous point): a full circle needs two arcs, e.g. "
-                "end the first at the point opposite the start",
+                f"arc to {format_value(list(to))} equals the arc's start (the previous point): a full circle needs "
+                "two arcs, e.g. end the first at the point opposite the start",
                 i,
                 j,
             )
         if dist(to, via) <= POINT_TOLERANCE:
             raise self.fail(
-                f"arc to {t} equals its via {b}: via must be a third point on the arc, between its start and to",
+                f"arc to {format_value(list(to))} equals its via {format_value(list(via))}: via must be a third "
+                "point on the arc, between its start and to",
                 i,
                 j,
             )
         chord = (to[0] - start[0], to[1] - start[1])
         rel = (via[0] - start[0], via[1] - start[1])
         off_line = abs(chord[0] * rel[1] - chord[1] * rel[0]) / math.hypot(*chord)
-        bad = off_line <= POINT_TOLERANCE
-        if not bad:
-            try:
-                Arc(np.array([*start, 0.0]), np.array([*via, 0.0]), np.array([*to, 0.0]))
-            except ValueError:
-                bad = True
-        if bad:
+        if off_line <= POINT_TOLERANCE or (not _surely_a_circle(rel, chord) and not _arc_builds(start, via, to)):
+            s, b, t = format_value(list(start)), format_value(list(via)), format_value(list(to))
             raise self.fail(
                 f"arc via {b} lies on the line through its start {s} and to {t} (no circle through them): "
                 "move via off that line, or write the point [x, y] for a straight line",
                 i,
                 j,
             )
+
+
+def _surely_a_circle(ab: Point, ac: Point) -> bool:
+    """True where :class:`~fibo_qp.paths.segments.Arc` surely finds the circle through a, b, c (ab = b − a,
+    ac = c − a): its test, |ab × ac|² > 1e-18·max(|ab|², |ac|²)², with a factor 2 of margin for rounding, on
+    Python floats (an Arc is built from small numpy calls, hundreds of times slower); cases near the limit are left
+    to the Arc itself."""
+    n = ab[0] * ac[1] - ab[1] * ac[0]
+    scale = max(ab[0] * ab[0] + ab[1] * ab[1], ac[0] * ac[0] + ac[1] * ac[1], 1e-300)
+    return n * n > 2e-18 * scale * scale
+
+
+def _arc_builds(start: Point, via: Point, to: Point) -> bool:
+    try:
+        Arc(np.array([*start, 0.0]), np.array([*via, 0.0]), np.array([*to, 0.0]))
+    except ValueError:
+        return False
+    return True
 
 
 def dist(a: Point, b: Point) -> float:
