@@ -138,11 +138,13 @@ def _lines(
         be_hi = np.where(hi, -b / a, 0.0)
         flat = ~(lo | hi) & (b > 0)  # rows on x alone
         x_cap = np.minimum(x_cap, np.where(flat, c / np.where(flat, b, 1.0), np.inf).min(axis=1))
-        # Largest x with some admissible u: every lower line below every upper line.
-        num = al_hi[:, None, :] - al_lo[:, :, None]
-        den = be_lo[:, :, None] - be_hi[:, None, :]
+        # Largest x with some admissible u: every lower line below every upper line (the pairs of a lower and an
+        # upper bound; of the others' columns, e.g. a pen row that bounds u from one side only, every pair is inf).
+        low, up = lo.any(axis=0), hi.any(axis=0)
+        num = al_hi[:, None, up] - al_lo[:, low, None]
+        den = be_lo[:, low, None] - be_hi[:, None, up]
         pair = np.where(den > 0, num / np.where(den > 0, den, 1.0), np.inf)
-    x_bar = np.minimum(x_cap, pair.reshape(len(a), -1).min(axis=1))
+    x_bar = np.minimum(x_cap, pair.reshape(len(a), -1).min(axis=1, initial=np.inf))
     return al_lo, be_lo, al_hi, be_hi, x_bar
 
 
@@ -162,33 +164,44 @@ def fastest_velocity(s: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray,
     Returns:
         x, shape (N + 1,), x_0 = x_N = 0.
     """
-    al_lo, be_lo, al_hi, be_hi, mvc = _lines(a, b, c, x_cap)
+    return _fastest(s, _lines(a, b, c, x_cap))
+
+
+def _fastest(s: np.ndarray, lines: tuple[np.ndarray, ...]) -> np.ndarray:
+    """:func:`fastest_velocity` on the rows as :func:`_lines` gives them (left unchanged)."""
+    al_lo, be_lo, al_hi, be_hi, mvc = lines
     ds = np.diff(s)
     n = len(ds)
     # Also keep x_{k+1} = x_k + 2Δs·u ≥ 0 reachable with the largest u.
     g = 1.0 + 2.0 * ds[:, None] * be_hi[:-1]
     with np.errstate(divide="ignore", invalid="ignore"):
         keep = np.where(g < 0, 2.0 * ds[:, None] * al_hi[:-1] / -np.where(g < 0, g, -1.0), np.inf).min(axis=1)
-    mvc[:-1] = np.minimum(mvc[:-1], keep)
+    caps = [*np.minimum(mvc[:-1], keep).tolist(), float(mvc[-1])]
     slope = 1.0 + 2.0 * ds[:, None] * be_lo[:-1]  # (N, m)
-    pos = slope > 0
-    # Rows with slope <= 0 bound nothing: -inf offsets make them inf below, as the lines they are not.
-    off = np.where(pos, 2.0 * ds[:, None] * al_lo[:-1], -np.inf).tolist()
-    inv = np.where(pos, 1.0 / np.where(pos, slope, 1.0), 1.0).tolist()
+    off = 2.0 * ds[:, None] * al_lo[:-1]
     # The two passes step one grid point at a time on a few lines each: Python floats (the same IEEE operations as
-    # numpy's, without its per-call cost).
+    # numpy's, without its per-call cost), on the lines that bound something (a row with slope <= 0, or not a lower
+    # bound, bounds no x; one not an upper bound, no u).
+    off_k, at = _by_point(off, (slope > 0) & (off > -np.inf))
+    inv_k, _ = _by_point(1.0 / np.where(slope > 0, slope, 1.0), (slope > 0) & (off > -np.inf))
     top = [0.0] * (n + 1)  # largest x from which the move can still stop at the end
-    caps, steps = mvc.tolist(), ds.tolist()
     for k in range(n - 1, -1, -1):
-        t = top[k + 1]
-        top[k] = max(0.0, min(caps[k], min([(t - o) * i for o, i in zip(off[k], inv[k], strict=True)])))
-    x = [0.0] * (n + 1)
-    for k, (lo_k, slope_k) in enumerate(zip(al_hi[:-1].tolist(), be_hi[:-1].tolist(), strict=True)):
-        xk, d = x[k], steps[k]
-        u = min(min([a + b * xk for a, b in zip(lo_k, slope_k, strict=True)]), (top[k + 1] - xk) / (2.0 * d))
+        t, lines_k = top[k + 1], zip(off_k[at[k] : at[k + 1]], inv_k[at[k] : at[k + 1]], strict=True)
+        top[k] = max(0.0, min(caps[k], min([(t - o) * i for o, i in lines_k], default=math.inf)))
+    hi = al_hi[:-1] < np.inf
+    (al_k, at), (be_k, _) = _by_point(al_hi[:-1], hi), _by_point(be_hi[:-1], hi)
+    x, steps = [0.0] * (n + 1), ds.tolist()
+    for k in range(n):
+        xk, d, lines_k = x[k], steps[k], zip(al_k[at[k] : at[k + 1]], be_k[at[k] : at[k + 1]], strict=True)
+        u = min(min([a + b * xk for a, b in lines_k], default=math.inf), (top[k + 1] - xk) / (2.0 * d))
         x[k + 1] = min(max(xk + 2.0 * d * u, 0.0), top[k + 1])
     x[n] = 0.0
     return np.array(x)
+
+
+def _by_point(values: np.ndarray, mask: np.ndarray) -> tuple[list[float], list[int]]:
+    """``values[mask]`` as one list, grid point after grid point, and where each point's share starts (and the end)."""
+    return values[mask].tolist(), [0, *np.cumsum(mask.sum(axis=1)).tolist()]
 
 
 def usage(
@@ -250,7 +263,8 @@ def time_path(
     while True:
         rounds += 1
         rows = constraint_rows(samples, limits, settings, scale)
-        plan = plan_pieces(s, rows, fastest_velocity(s, *rows), speed_limit(*rows), jerk)
+        lines = _lines(*rows)
+        plan = plan_pieces(s, rows, _fastest(s, lines), lines[4], jerk)
         profile = ChainedRuckigProfile(plan.breaks, plan.velocities, plan.limits)
         _check_duration(profile.duration, "the move would take")
         t = profile.check_times()
