@@ -87,4 +87,8 @@ class Box:
     def one(self, v: float, up: bool) -> float:
         """A (``up``) or D [1/s²] for α̇ ≤ ``v`` [1/s]: :meth:`acc`'s one, for a bisection that needs only it."""
         x = v * v
-        return min([u - b * x for u, b in (self._up if up else self._down)])
+        return min([u - b * x for u, b in self.lines(up)])
+
+    def lines(self, up: bool) -> list[tuple[float, float]]:
+        """The lines (u, b) of A ≤ u − b·V² (``up``) or of D, as Python floats: what :meth:`one` takes the least of."""
+        return self._up if up else self._down

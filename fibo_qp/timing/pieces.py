@@ -40,7 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fibo_qp.timing.box import TINY, Box, Lines, linspace_list
-from fibo_qp.trajectory.chained import PieceLimits, ProfileError, piece_duration
+from fibo_qp.trajectory.chained import PieceLimits, PieceProbe, ProfileError
 
 ON_LIMIT = 0.95
 """γ: a grid point is on the speed limit where x* ≥ γ·x̄."""
@@ -99,8 +99,11 @@ def _reach(box: Box, v_from: float, v_cap: float, length: float, jerk: float, up
     brake from to ``v_from`` (not ``up``), at V = that α̇ (bisection: the distance grows with it, A(V) and D(V) fall).
     """
 
+    lines = box.lines(up)
+
     def ok(w: float) -> bool:
-        return change_distance(v_from, w, box.one(w, up), jerk) <= length
+        x = w * w
+        return change_distance(v_from, w, min([u - b * x for u, b in lines]), jerk) <= length
 
     if ok(v_cap):
         return v_cap
@@ -130,6 +133,8 @@ class _Planner:
         self.s, self.rows, self.jerk = s, rows, jerk
         self.v_star = np.sqrt(np.maximum(x, 0.0))
         self.v_zero = zero_acceleration_cap(rows)
+        # Python floats for the scalar work of the sweeps (the same values, without numpy's per-element cost)
+        self._s, self._v_star, self._v_zero = s.tolist(), self.v_star.tolist(), self.v_zero.tolist()
         self._lines = Lines(rows)
         self._boxes: dict[tuple[int, int], Box] = {}
         self._pieces: dict[tuple[int, int, float, float], tuple[float, PieceLimits] | None] = {}
@@ -142,10 +147,10 @@ class _Planner:
         return self._boxes[key]
 
     def join_cap(self, k: int) -> float:
-        s, cap = self.s, min(float(self.v_star[k]), float(self.v_zero[k]))
+        s, cap = self._s, min(self._v_star[k], self._v_zero[k])
         for n in (k - 1, k + 1):
             if 0 <= n < len(s) and abs(s[n] - s[k]) < _TINY:  # the other member of a join pair
-                cap = min(cap, float(self.v_zero[n]))
+                cap = min(cap, self._v_zero[n])
         return cap
 
     def reach(self, k0: int, k1: int, v_from: float, v_cap: float, length: float, up: bool) -> float:
@@ -159,9 +164,9 @@ class _Planner:
         """The shortest Ruckig duration [s] over the V candidates and its limits, or None if none plans."""
         key = (k0, k1, v0, v1)
         if key not in self._pieces:
-            box, best = self.box(k0, k1), None
+            box, best, probe = self.box(k0, k1), None, None
             lo, hi = max(v0, v1), box.v_top
-            s0, s1 = float(self.s[k0]), float(self.s[k1])
+            s0, s1 = self._s[k0], self._s[k1]
             cands = [lo, *linspace_list(lo, hi, _CANDIDATES + 1)[1:]] if hi > lo else [lo]
             for v in cands:
                 if best is not None and v > 0.0 and (s1 - s0) / v >= best[0]:
@@ -171,16 +176,16 @@ class _Planner:
                     continue
                 if change_distance(v0, v1, acc if v1 > v0 else dec, self.jerk) > (s1 - s0) * (1.0 + _SURE):
                     continue  # too short for the change at these limits: Ruckig would find no profile (and throw)
-                lim = PieceLimits(v, acc, dec, self.jerk)
-                t = piece_duration(s0, s1, v0, v1, lim)
+                probe = probe or PieceProbe(s0, s1, v0, v1, self.jerk)
+                t = probe.duration(v, acc, dec)
                 if t is not None and (best is None or t < best[0]):
-                    best = (t, lim)
-            self._pieces[key] = best
+                    best = (t, v, acc, dec)
+            self._pieces[key] = None if best is None else (best[0], PieceLimits(*best[1:], self.jerk))
         return self._pieces[key]
 
     def plan(self, cuts: list[int]) -> PiecePlan | None:
         """Join velocities, limits and durations for ``cuts``; None if some piece cannot be planned."""
-        s, n = self.s, len(cuts) - 1
+        s, n = self._s, len(cuts) - 1
         boxes = [self.box(cuts[i], cuts[i + 1]) for i in range(n)]
         lengths = [(s[cuts[i + 1]] - s[cuts[i]]) * (1.0 - _SLACK) for i in range(n)]
         cap = [0.0] + [min(boxes[i].v_top, boxes[i + 1].v_top, self.join_cap(cuts[i + 1])) for i in range(n - 1)]
@@ -198,7 +203,7 @@ class _Planner:
             if not bad:
                 limits = tuple(f[1] for f in found if f is not None)
                 total = sum(f[0] for f in found if f is not None)
-                return PiecePlan(tuple(cuts), s[list(cuts)].copy(), np.array(v), limits, total)
+                return PiecePlan(tuple(cuts), self.s[list(cuts)].copy(), np.array(v), limits, total)
             for i in bad:
                 cap[i], cap[i + 1] = v[i] * _LOWER, v[i + 1] * _LOWER
             cap[0] = cap[-1] = 0.0

@@ -99,36 +99,48 @@ class RuckigPiece:
         return np.concatenate([[0.0], t0 + np.cumsum(prof.t)])
 
 
-def piece_duration(s0: float, s1: float, v0: float, v1: float, limits: PieceLimits) -> float | None:
-    """The duration [s] of :func:`plan_piece`'s profile, or None where it raises: for a planner that tries many
-    limits and keeps the fastest (no error message is built for the ones that fail)."""
-    traj, _ = _calculate(s0, s1, v0, v1, limits)
-    return None if traj is None else float(traj.duration)
+class PieceProbe:
+    """Ruckig's duration [s] of one piece, (α, α̇) = (s0, v0) → (s1, v1), under the α̇ and α̈ limits a planner tries
+    one after another (:func:`plan_piece`'s profile; None where that raises, with no message built): only those
+    limits are set again between tries, and the trajectory is only read, so one serves them all."""
+
+    def __init__(self, s0: float, s1: float, v0: float, v1: float, jerk: float):
+        self._inp = InputParameter(1)
+        _set_ends(self._inp, s0, s1, v0, v1)
+        self._inp.min_velocity = [0.0]
+        self._inp.max_jerk = [jerk]
+        self._traj = Trajectory(1)
+        self._s1, self._v1 = s1, v1
+
+    def duration(self, velocity: float, acceleration: float, deceleration: float) -> float | None:
+        """Duration [s] under α̇ ≤ ``velocity`` [1/s], −``deceleration`` ≤ α̈ ≤ ``acceleration`` [1/s²], or None."""
+        inp = self._inp
+        inp.max_velocity = [velocity]
+        inp.max_acceleration = [acceleration]
+        inp.min_acceleration = [-deceleration]
+        return None if _solve(inp, self._traj, self._s1, self._v1) else float(self._traj.duration)
 
 
-def _calculate(s0: float, s1: float, v0: float, v1: float, limits: PieceLimits) -> tuple[Trajectory | None, str]:
-    """Ruckig's profile, checked to end at (s1, v1); on failure (None, why): ``why`` has one ``{}`` for the input."""
-    inp = _INPUT  # every field is set below: nothing carries over from the last call
+def _set_ends(inp: InputParameter, s0: float, s1: float, v0: float, v1: float) -> None:
     inp.current_position = [s0]
     inp.target_position = [s1]
     inp.current_velocity = [v0]
     inp.target_velocity = [v1]
-    inp.max_velocity = [limits.velocity]
-    inp.min_velocity = [0.0]
-    inp.max_acceleration = [limits.acceleration]
-    inp.min_acceleration = [-limits.deceleration]
-    inp.max_jerk = [limits.jerk]
-    traj = Trajectory(1)
+
+
+def _solve(inp: InputParameter, traj: Trajectory, s1: float, v1: float) -> str:
+    """Ruckig's profile for ``inp`` into ``traj``, checked to end at (s1, v1): "" when it does, else why not (with one
+    ``{}`` for the input)."""
     try:
         result = _RUCKIG.calculate(inp, traj)
     except RuckigError as exc:
-        return None, f"Ruckig found no profile for {{}}: {str(exc).strip().splitlines()[0]}"
+        return f"Ruckig found no profile for {{}}: {str(exc).strip().splitlines()[0]}"
     if result != Result.Working:
-        return None, f"Ruckig failed ({result}) for {{}}"
+        return f"Ruckig failed ({result}) for {{}}"
     pos, vel, _ = traj.at_time(traj.duration)
     if abs(pos[0] - s1) > _END_TOL or abs(vel[0] - v1) > _END_TOL * max(1.0, v1):
-        return None, f"Ruckig's profile for {{}} ends at α {pos[0]!r}, α̇ {vel[0]!r}"
-    return traj, ""
+        return f"Ruckig's profile for {{}} ends at α {pos[0]!r}, α̇ {vel[0]!r}"
+    return ""
 
 
 def plan_piece(s0: float, s1: float, v0: float, v1: float, limits: PieceLimits) -> Trajectory:
@@ -148,8 +160,16 @@ def plan_piece(s0: float, s1: float, v0: float, v1: float, limits: PieceLimits) 
         ProfileError: Ruckig finds no profile (e.g. v0 and v1 too far apart for the piece's length under its
             acceleration and jerk limits), or its profile misses the end state; ``piece`` is ``None``.
     """
-    traj, why = _calculate(s0, s1, v0, v1, limits)
-    if traj is None:
+    inp = _INPUT  # every field is set here: nothing carries over from the last call
+    _set_ends(inp, s0, s1, v0, v1)
+    inp.max_velocity = [limits.velocity]
+    inp.min_velocity = [0.0]
+    inp.max_acceleration = [limits.acceleration]
+    inp.min_acceleration = [-limits.deceleration]
+    inp.max_jerk = [limits.jerk]
+    traj = Trajectory(1)
+    why = _solve(inp, traj, s1, v1)
+    if why:
         what = f"α {s0:.6g} → {s1:.6g} at α̇ {v0:.6g} → {v1:.6g} 1/s under {limits}"
         head, tail = why.split("{}", 1)
         raise ProfileError(head + what + tail)
