@@ -27,17 +27,30 @@ def linspace_list(start: float, stop: float, num: int) -> list[float]:
 
 def envelope(c0: np.ndarray, c1: np.ndarray, x_top: float) -> tuple[np.ndarray, np.ndarray]:
     """The lines c0 − c1·x that can be the lowest somewhere on [0, x_top]: drops those that lie above another one at
-    both ends (then above it all along), the others tested against the lowest lines at five points."""
+    both ends (then above it all along), the others tested against the lowest lines at five points.
+
+    The test, point after point: a line survives a point if it lies below that point's lowest line at x = 0 or at
+    x_top, and a point's lowest line is kept there (a later point may still drop it). At x = 0 the lowest line has the
+    least c0, at x_top the least end value, so a line that is the lowest at no point survives those two only if its
+    c0 is below the second's and its end below the first's: the test runs on those few lines and the lowest ones.
+    """
     if c0.size <= 8:
         return c0, c1
-    ends = c0 - c1 * x_top
-    xs = np.array(linspace_list(0.0, x_top, 5))
-    lowest = (c0[None, :] - c1[None, :] * xs[:, None]).argmin(axis=1)  # (5,): the lowest line at each point
-    above = (c0[None, :] < c0[lowest][:, None]) | (ends[None, :] < ends[lowest][:, None])  # (5, m)
-    keep = np.ones(c0.size, dtype=bool)
-    for row, j in zip(above, lowest, strict=True):
-        keep &= row
-        keep[j] = True
+    xs = linspace_list(0.0, x_top, 5)
+    at = c0 - c1 * np.array(xs[1:])[:, None]  # (4, m): the lines at the inner points and at x_top
+    ends = at[-1]
+    lowest = [int(c0.argmin()), *at.argmin(axis=1).tolist()]  # the lowest line at each point (at x = 0: c0)
+    first, last = lowest[0], lowest[-1]
+    maybe = np.flatnonzero((c0 < c0[last]) & (ends < ends[first])).tolist()
+    idx = sorted({*maybe, *lowest})
+    tests = [(j, float(c0[j]), float(ends[j])) for j in lowest]
+    keep = []
+    for i, a0, a1 in zip(idx, c0[idx].tolist(), ends[idx].tolist(), strict=True):
+        kept = True
+        for j, b0, b1 in tests:
+            kept = i == j or (kept and (a0 < b0 or a1 < b1))
+        if kept:
+            keep.append(i)
     return c0[keep], c1[keep]
 
 
