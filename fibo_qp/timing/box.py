@@ -74,6 +74,10 @@ class Lines:
                 pos = mask & (den > 0)
                 tops.append(np.where(pos, num / np.where(pos, den, 1.0), np.inf))
         self.x_top = np.minimum(x_cap, np.minimum.reduce([t.min(axis=1) for t in tops]))
+        # Each kind's lines of all grid points in one flat array, grid point after grid point, and where each point's
+        # start: a piece's share is one slice (the lines that masking its rows gives, in the same order).
+        self.up_lines = (self.ua[self.up], self.ub[self.up], [0, *np.cumsum(self.up.sum(axis=1)).tolist()])
+        self.down_lines = (self.da[self.down], self.db[self.down], [0, *np.cumsum(self.down.sum(axis=1)).tolist()])
 
 
 class Box:
@@ -82,12 +86,11 @@ class Box:
     def __init__(self, lines: Lines, s: np.ndarray, k0: int, k1: int):
         i0 = k0 + 1 if k1 > k0 + 1 and s[k0 + 1] - s[k0] < TINY else k0
         i1 = k1 - 1 if k1 - 1 > i0 and s[k1] - s[k1 - 1] < TINY else k1
-        rng = slice(i0, i1 + 1)
-        up, down = lines.up[rng], lines.down[rng]
-        self.v_top = math.sqrt(max(float(lines.x_top[rng].min()), 0.0)) * (1.0 - 1e-6)
+        self.v_top = math.sqrt(max(float(lines.x_top[i0 : i1 + 1].min()), 0.0)) * (1.0 - 1e-6)
         x_top = self.v_top**2
-        self.ua, self.ub = envelope(lines.ua[rng][up], lines.ub[rng][up], x_top)
-        self.da, self.db = envelope(lines.da[rng][down], lines.db[rng][down], x_top)
+        (ua, ub, at_u), (da, db, at_d) = lines.up_lines, lines.down_lines
+        self.ua, self.ub = envelope(ua[at_u[i0] : at_u[i1 + 1]], ub[at_u[i0] : at_u[i1 + 1]], x_top)
+        self.da, self.db = envelope(da[at_d[i0] : at_d[i1 + 1]], db[at_d[i0] : at_d[i1 + 1]], x_top)
         # The few lines left as Python floats: acc() runs in the bisections, where numpy's per-call cost dominates.
         self._up = list(zip(self.ua.tolist(), self.ub.tolist(), strict=True))
         self._down = list(zip(self.da.tolist(), self.db.tolist(), strict=True))
