@@ -299,6 +299,15 @@ def test_fibo_job_lower_bound_is_below_the_simulation_and_comes_from_the_model_l
     job = prepare(text)
     bound = job_lower_bound(job, _bound(text, letters), step=0.05, tol=0.02)
     assert bound.total_s < report["duration_s"]  # 8.7 s against 11.0 s
+    assert bound.best_order_s is not None and bound.any_order_s <= bound.best_order_s <= bound.total_s
+    assert bound.best_order_s / bound.pen_down_bound_s > 1.6  # 1.65: no order or direction reaches the goal
+    assert sorted(k for k, _ in bound.best_order) == list(range(len(job.strokes)))
+    import bench_job_bound
+
+    seams = bench_job_bound.seam_sweep(job, bound.pen_down_bound_s, bound, per_segment=4)
+    assert seams is not None and seams["closed_strokes_swept"] == 1 and seams["seams_tried"] == 12  # the O
+    assert 0 < seams["goal_margin_s"] <= bound.best_order_s - 1.6 * bound.pen_down_bound_s + 1e-12  # its seam too
+    assert seams["ratio"] > 1.6  # 1.65: nor from any seam of the O
     draw = trace.state == "DRAW"
     edges = np.flatnonzero(np.diff(draw.astype(int)))
     starts, stops = trace.t[edges[draw[edges + 1]] + 1], trace.t[edges[~draw[edges + 1]] + 1]

@@ -11,11 +11,13 @@ ends are more than 2·lift apart in the plane must also reach lift and come back
 :func:`~fibo_qp.analysis.hop_bound.hop_time`, from a ladder of certified normal-acceleration bounds over every
 stroke end of the drawing (valid for every hop). The start leg (from home) and the home leg are bounded by their
 joint distance only. The hop bound does not depend on the order of the strokes; :attr:`JobBound.any_order_s` is a
-bound for every order and direction of the strokes (:func:`_any_order_legs`).
+bound for every order and direction of the strokes (:func:`_any_order_legs`, an assignment relaxation), and
+:attr:`JobBound.best_order_s` the least of the bound over them, taken exactly (:mod:`fibo_qp.analysis.order_bound`).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -23,6 +25,7 @@ import numpy as np
 
 from fibo_qp.analysis.hop_bound import NormalLadder, far_apart, hop_time, rest_to_rest, starts_of
 from fibo_qp.analysis.normal_accel import NormalAccel
+from fibo_qp.analysis.order_bound import MAX_STROKES, best_order
 from fibo_qp.kinematics.analytic import AnalyticKinematics
 
 
@@ -39,7 +42,10 @@ class JobBound:
         start_s: Bound of the leg from home to the first stroke.
         home_s: Bound of the leg from the last stroke home.
         total_s: The job's lower bound.
-        any_order_s: The same for any order and direction of the strokes.
+        any_order_s: The same for any order and direction of the strokes (a relaxation: see :func:`_any_order_legs`).
+        best_order_s: The least of the bound over every order and direction of the strokes, exactly
+            (:mod:`fibo_qp.analysis.order_bound`); None above :data:`~fibo_qp.analysis.order_bound.MAX_STROKES`.
+        best_order: The strokes' order that has it: (index in ``job.strokes``, reversed).
         groups: Groups of strokes chained within 2·lift.
         accel: [m/s²] ``at_rest``: the most the joint accelerations alone give the pen along the normal at a stroke
             end (Σ a_i |∂z/∂q_i|, at rest); ``up``, ``down``: the bounds with the joints at full speed over the last
@@ -54,6 +60,8 @@ class JobBound:
     home_s: float = 0.0
     total_s: float = 0.0
     any_order_s: float = 0.0
+    best_order_s: float | None = None
+    best_order: list[tuple[int, bool]] | None = None
     groups: int = 1
     accel: dict[str, float] = field(default_factory=dict)
 
@@ -77,6 +85,8 @@ class JobBound:
             "lower_bound_ratio": self.ratio,
             "any_order_s": self.any_order_s,
             "any_order_ratio": self.any_order_s / self.pen_down_bound_s,
+            "best_order_s": self.best_order_s,
+            "best_order_ratio": None if self.best_order_s is None else self.best_order_s / self.pen_down_bound_s,
             "pen_down_bound_s": self.pen_down_bound_s,
             "lift_m": self.lift,
             "hops": len(self.hops),
@@ -168,7 +178,35 @@ def job_lower_bound(
     out.total_s = pen_down_bound_s + out.start_s + out.home_s + sum(h["bound_s"] for h in out.hops)
     out.groups = _groups(ends, canvas.normal, lift)
     out.any_order_s = pen_down_bound_s + _any_order_legs(ends, configs, q_home, v, a, canvas.normal, lift, hop)
+    if len(ends) <= MAX_STROKES:
+        legs, order = best_order(
+            [[(2 * k, 2 * k + 1, 0.0), (2 * k + 1, 2 * k, 0.0)] for k in range(len(ends))],
+            *leg_costs([p for pair in ends for p in pair], configs, q_home, v, a, canvas.normal, lift, hop),
+        )
+        out.best_order_s = pen_down_bound_s + legs
+        out.best_order = [(k, option == 1) for k, option in order]
     return out
+
+
+def leg_costs(
+    points: list[np.ndarray],
+    configs: list[np.ndarray],
+    q_home: np.ndarray,
+    v: np.ndarray,
+    a: np.ndarray,
+    normal: np.ndarray,
+    lift: float,
+    hop: float,
+) -> tuple[Callable[[int, int], float], Callable[[int], float], Callable[[int], float]]:
+    """The bounds [s] of a move off the paper between stroke ends i and j, from home to end i and from end i
+    home, as :func:`~fibo_qp.analysis.order_bound.best_order` takes them: end i is at ``points[i]`` [m] with the
+    configuration ``configs[i]`` [rad]."""
+
+    def cost(i: int, j: int) -> float:
+        joints = rest_to_rest(configs[j] - configs[i], v, a)
+        return max(joints, hop if far_apart(points[i], points[j], normal, lift) else 0.0)
+
+    return cost, lambda i: rest_to_rest(configs[i] - q_home, v, a), lambda i: rest_to_rest(q_home - configs[i], v, a)
 
 
 def _any_order_legs(
