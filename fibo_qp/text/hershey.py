@@ -21,9 +21,15 @@ from fibo_qp.text.glyphs import Glyph, Point
 
 def hershey_font_names() -> list[str]:
     """The names of the fonts the Hershey-Fonts package carries (``futural``, ``rowmans``, ``scripts``, ...)."""
+    return list(_font_names())
+
+
+@lru_cache(maxsize=1)
+def _font_names() -> tuple[str, ...]:
+    """The package lists its fonts by opening its compressed archive: once per process (the config check asks)."""
     from HersheyFonts import HersheyFonts
 
-    return list(HersheyFonts().default_font_names)
+    return tuple(HersheyFonts().default_font_names)
 
 
 def convert_glyph(char: str, glyph: Any) -> Glyph:
