@@ -30,9 +30,10 @@ def envelope(c0: np.ndarray, c1: np.ndarray, x_top: float) -> tuple[np.ndarray, 
     both ends (then above it all along), the others tested against the lowest lines at five points.
 
     The test, point after point: a line survives a point if it lies below that point's lowest line at x = 0 or at
-    x_top, and a point's lowest line is kept there (a later point may still drop it). At x = 0 the lowest line has the
-    least c0, at x_top the least end value, so a line that is the lowest at no point survives those two only if its
-    c0 is below the second's and its end below the first's: the test runs on those few lines and the lowest ones.
+    x_top, and a point's lowest line is kept there (a later point may still drop it). The lowest line at x = 0 has
+    the least c0 and the one at x_top the least end value, so a line that is the lowest at no point survives those
+    two points only if its end is below the first's and its c0 below the second's: the test runs on those few lines
+    and on the lowest ones (the same lines kept, in the same order, as testing all of them).
     """
     if c0.size <= 8:
         return c0, c1
@@ -75,7 +76,7 @@ class Lines:
                 tops.append(np.where(pos, num / np.where(pos, den, 1.0), np.inf))
         self.x_top = np.minimum(x_cap, np.minimum.reduce([t.min(axis=1) for t in tops]))
         # Each kind's lines of all grid points in one flat array, grid point after grid point, and where each point's
-        # start: a piece's share is one slice (the lines that masking its rows gives, in the same order).
+        # lines start: a piece's share is one slice (the lines that masking its rows gives, in the same order).
         self.up_lines = (self.ua[self.up], self.ub[self.up], [0, *np.cumsum(self.up.sum(axis=1)).tolist()])
         self.down_lines = (self.da[self.down], self.db[self.down], [0, *np.cumsum(self.down.sum(axis=1)).tolist()])
 
@@ -100,11 +101,7 @@ class Box:
         x = v * v
         return min([u - b * x for u, b in self._up]), min([u - b * x for u, b in self._down])
 
-    def one(self, v: float, up: bool) -> float:
-        """A (``up``) or D [1/s²] for α̇ ≤ ``v`` [1/s]: :meth:`acc`'s one, for a bisection that needs only it."""
-        x = v * v
-        return min([u - b * x for u, b in self.lines(up)])
-
     def lines(self, up: bool) -> list[tuple[float, float]]:
-        """The lines (u, b) of A ≤ u − b·V² (``up``) or of D, as Python floats: what :meth:`one` takes the least of."""
+        """The lines (u, b) [1/s², 1] of A ≤ u − b·V² (``up``) or of D, as Python floats: A or D alone at V is the
+        least u − b·V², as :meth:`acc` takes it (for a bisection that needs only one of them)."""
         return self._up if up else self._down

@@ -102,7 +102,7 @@ def _reach(box: Box, v_from: float, v_cap: float, length: float, jerk: float, up
     lines = box.lines(up)
 
     def ok(w: float) -> bool:
-        x = w * w
+        x = w * w  # A(w) or D(w): the least of the lines at V = w
         return change_distance(v_from, w, min([u - b * x for u, b in lines]), jerk) <= length
 
     if ok(v_cap):
@@ -176,7 +176,8 @@ class _Planner:
                     continue
                 if change_distance(v0, v1, acc if v1 > v0 else dec, self.jerk) > (s1 - s0) * (1.0 + _SURE):
                     continue  # too short for the change at these limits: Ruckig would find no profile (and throw)
-                probe = probe or PieceProbe(s0, s1, v0, v1, self.jerk)
+                if probe is None:  # the first candidate Ruckig is asked about
+                    probe = PieceProbe(s0, s1, v0, v1, self.jerk)
                 t = probe.duration(v, acc, dec)
                 if t is not None and (best is None or t < best[0]):
                     best = (t, v, acc, dec)
