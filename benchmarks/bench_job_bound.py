@@ -26,6 +26,7 @@ import numpy as np
 from fibo_qp.analysis.job_bound import JobBound, job_lower_bound, leg_costs, lift_for_ratio
 from fibo_qp.analysis.order_bound import MAX_STROKES, best_order
 from fibo_qp.kinematics.analytic import AnalyticKinematics
+from fibo_qp.paths.chain import smooth_runs
 from fibo_qp.paths.segments import Arc
 from fibo_qp.planning.seams import is_closed
 
@@ -46,15 +47,6 @@ def attach(row: dict[str, Any], job: Any, pen_down_bound_s: float) -> dict[str, 
     return row
 
 
-def _smooth(segments: list[Any]) -> bool:
-    """Whether a closed stroke's segments join tangentially all round (one piece of the pen-down bound)."""
-    for a, b in zip(segments, segments[1:] + segments[:1], strict=True):
-        ta, tb = a.d1(1.0), b.d1(0.0)
-        if float(ta @ tb) < (1 - 1e-9) * float(np.linalg.norm(ta) * np.linalg.norm(tb)):
-            return False
-    return True
-
-
 def _from(segments: list[Any], k: int, u: float) -> list[Any]:
     """A closed stroke of Lines and Arcs drawn from the point at fraction u of its segment k."""
     if u == 0.0:
@@ -71,13 +63,14 @@ def _from(segments: list[Any], k: int, u: float) -> list[Any]:
 def seam_sweep(job: Any, pen_down_bound_s: float, bound: JobBound, per_segment: int = 12) -> dict[str, Any] | None:
     """The least job bound over every order, direction and seam of the strokes (None above 12 strokes).
 
-    A smooth closed stroke may start anywhere along it (the plan picks among its joints and arc middles,
+    A closed stroke may start anywhere along it (the plan picks among its joints and arc middles,
     :mod:`fibo_qp.planning.seams`); here it is tried from ``per_segment`` points of each of its segments, each
-    seam with its own pen-down bound (TOPP-RA, :func:`bench_timing.piece_bounds`). The goal holds for a plan only
+    seam with its own pen-down bound (TOPP-RA, :func:`bench_timing.piece_bounds` on each of its smooth runs: the
+    seam is a rest, and so is every corner). The goal holds for a plan only
     if its moves off the paper take at most (GOAL − 1) × its pen-down bound, so the exact order search
     (:func:`~fibo_qp.analysis.order_bound.best_order`) gives each seam the own cost −(GOAL − 1) × its stroke's
     bound: ``goal_margin_s`` > 0 is by how much even the best order, directions and seams exceed the goal [s];
-    ``ratio`` is that plan's bound over its own pen-down bound. Closed strokes with corners keep their seam.
+    ``ratio`` is that plan's bound over its own pen-down bound.
     """
     import bench_timing
 
@@ -90,7 +83,7 @@ def seam_sweep(job: Any, pen_down_bound_s: float, bound: JobBound, per_segment: 
     margin, pen_speed = job.config["trajectory"]["joint_limit_margin"], job.config["trajectory"]["pen_speed"]
 
     def stroke_bound(segments: list[Any]) -> float:
-        return bench_timing.piece_bounds(segments, kin, v, a, margin, pen_speed)["bound_s"]
+        return sum(bench_timing.piece_bounds(r, kin, v, a, margin, pen_speed)["bound_s"] for r in smooth_runs(segments))
 
     points: list[np.ndarray] = []
     options: list[list[tuple[int, int, float]]] = []
@@ -98,7 +91,7 @@ def seam_sweep(job: Any, pen_down_bound_s: float, bound: JobBound, per_segment: 
     swept = 0
     for ws in strokes:
         segs = list(ws.segments)
-        if is_closed(ws) and _smooth(segs):
+        if is_closed(ws):
             fixed -= stroke_bound(segs)
             ways = []
             for k in range(len(segs)):
