@@ -177,12 +177,10 @@ def job_lower_bound(
             out.hops.append({"far": far, "joints_s": joints, "bound_s": max(joints, hop if far else 0.0)})
     out.total_s = pen_down_bound_s + out.start_s + out.home_s + sum(h["bound_s"] for h in out.hops)
     out.groups = _groups(ends, canvas.normal, lift)
-    out.any_order_s = pen_down_bound_s + _any_order_legs(ends, configs, q_home, v, a, canvas.normal, lift, hop)
+    costs = leg_costs([p for pair in ends for p in pair], configs, q_home, v, a, canvas.normal, lift, hop)
+    out.any_order_s = pen_down_bound_s + _any_order_legs(ends, costs, canvas.normal, lift, hop)
     if len(ends) <= MAX_STROKES:
-        legs, order = best_order(
-            [[(2 * k, 2 * k + 1, 0.0), (2 * k + 1, 2 * k, 0.0)] for k in range(len(ends))],
-            *leg_costs([p for pair in ends for p in pair], configs, q_home, v, a, canvas.normal, lift, hop),
-        )
+        legs, order = best_order([[(2 * k, 2 * k + 1, 0.0), (2 * k + 1, 2 * k, 0.0)] for k in range(len(ends))], *costs)
         out.best_order_s = pen_down_bound_s + legs
         out.best_order = [(k, option == 1) for k, option in order]
     return out
@@ -211,36 +209,30 @@ def leg_costs(
 
 def _any_order_legs(
     ends: list[tuple[np.ndarray, np.ndarray]],
-    configs: list[np.ndarray],
-    q_home: np.ndarray,
-    v: np.ndarray,
-    a: np.ndarray,
+    costs: tuple[Callable[[int, int], float], Callable[[int], float], Callable[[int], float]],
     normal: np.ndarray,
     lift: float,
     hop: float,
 ) -> float:
-    """A bound [s] of the moves off the paper in any order and direction of the strokes.
+    """A bound [s] of the moves off the paper in any order and direction of the strokes (``costs``: of
+    :func:`leg_costs`, end e of stroke k numbered 2k + e).
 
     Any order enters each stroke once (from home or from an end of another stroke, at one of its own ends) and
     leaves the last one for home: the sum over strokes of the cheapest way in, plus the cheapest way home, is at
     most what the order spends (an assignment relaxation of the tour). The groups of :func:`_groups` give the other
     bound, (groups − 1) hops that reach lift; the larger of the two is returned.
     """
+    cost, from_home, to_home = costs
     n = len(ends)
-
-    def cost(i: int, ei: int, j: int, ej: int) -> float:
-        joints = rest_to_rest(configs[2 * j + ej] - configs[2 * i + ei], v, a)
-        return max(joints, hop if far_apart(ends[i][ei], ends[j][ej], normal, lift) else 0.0)
-
     way_in = 0.0
     for j in range(n):
-        best = min(rest_to_rest(configs[2 * j + ej] - q_home, v, a) for ej in (0, 1))
+        best = min(from_home(2 * j + ej) for ej in (0, 1))
         for i in range(n):
             if i != j:
-                best = min(best, *(cost(i, ei, j, ej) for ei in (0, 1) for ej in (0, 1)))
+                best = min(best, *(cost(2 * i + ei, 2 * j + ej) for ei in (0, 1) for ej in (0, 1)))
         way_in += best
-    home = min(rest_to_rest(q_home - q, v, a) for q in configs)
-    legs = 2 * min(rest_to_rest(q - q_home, v, a) for q in configs)
+    home = min(to_home(i) for i in range(2 * n))
+    legs = 2 * min(from_home(i) for i in range(2 * n))
     return max(way_in + home, legs + (_groups(ends, normal, lift) - 1) * hop)
 
 
